@@ -1,0 +1,84 @@
+// designer bench geometry: time and peak memory of building and exporting the default
+// feed zone (all solids, STEP + STL at 7 mm, all mesh checks), cylindrical and conical root.
+
+#include <fmt/format.h>
+#include <sys/resource.h>
+
+#include <algorithm>
+#include <chrono>
+#include <filesystem>
+#include <memory>
+#include <thread>
+#include <unistd.h>
+
+#include "Commands.hpp"
+#include "designer/geometry/FeedZoneExport.hpp"
+
+namespace designer::cli {
+namespace {
+
+namespace fs = std::filesystem;
+
+struct BenchArgs {
+  int repeat = 3;
+};
+
+struct Sample {
+  double wall_s;
+  long peak_kib;  // parent + all workers (they run at the same time: an upper bound)
+  size_t triangles;
+};
+
+Sample run_once(const params::FeedZoneSpec& spec, const fs::path& dir) {
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const auto start = std::chrono::steady_clock::now();
+  const auto result = geometry::export_feed_zone(spec, geometry::ExportOptions{}, dir);
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  rusage self{};
+  getrusage(RUSAGE_SELF, &self);
+  long peak = self.ru_maxrss;
+  for (const auto& w : result.workers) peak += w.max_rss_kib;
+  size_t triangles = 0;
+  for (const auto& m : result.meshes) triangles += m.triangles;
+  return {wall, peak, triangles};
+}
+
+}  // namespace
+
+Runner add_bench_command(CLI::App& app) {
+  auto args = std::make_shared<BenchArgs>();
+  auto* bench = app.add_subcommand("bench", "benchmarks that print speed and memory figures");
+  bench->require_subcommand(1);
+  auto* geometry_bench = bench->add_subcommand(
+      "geometry", "build and export the default feed zone (STEP + STL at 7 mm + all checks), cylindrical and conical "
+                  "screw root; targets: <= 3 s and <= 500 MB (cylindrical), <= 10 s (conical)");
+  geometry_bench->add_option("--repeat", args->repeat, "runs per variant (the median is reported)")
+      ->check(CLI::Range(1, 20))
+      ->capture_default_str();
+  return [args] {
+    const fs::path dir = fs::temp_directory_path() / fmt::format("designer-bench-{}", ::getpid());
+    fmt::print("designer bench geometry: default feed zone, STEP + STL (7 mm) + checks, {} run(s) each, {} cores\n",
+               args->repeat, std::thread::hardware_concurrency());
+    fmt::print("{:<12} {:>10} {:>10} {:>10} {:>14} {:>10}  {}\n", "screw root", "median s", "min s", "max s",
+               "peak MB (sum)", "triangles", "target");
+    for (const bool conical : {false, true}) {
+      params::FeedZoneSpec spec;
+      spec.screw.conical_root = conical;
+      std::vector<Sample> samples;
+      for (int i = 0; i < args->repeat; ++i) samples.push_back(run_once(spec, dir));
+      std::sort(samples.begin(), samples.end(), [](auto& a, auto& b) { return a.wall_s < b.wall_s; });
+      long peak = 0;
+      for (const auto& s : samples) peak = std::max(peak, s.peak_kib);
+      const double median = samples[samples.size() / 2].wall_s;
+      const double target = conical ? 10.0 : 3.0;
+      fmt::print("{:<12} {:>10.2f} {:>10.2f} {:>10.2f} {:>14.0f} {:>10}  {} {} s{}\n", conical ? "conical" : "cylindrical",
+                 median, samples.front().wall_s, samples.back().wall_s, double(peak) / 1024.0, samples.front().triangles,
+                 median <= target ? "met:" : "MISSED:", target, conical ? "" : ", 500 MB");
+    }
+    fs::remove_all(dir);
+    return 0;
+  };
+}
+
+}  // namespace designer::cli

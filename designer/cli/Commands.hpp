@@ -1,0 +1,16 @@
+#pragma once
+// Each command registers its options and returns the function that runs it. The runner
+// returns the process exit code; errors of the kinds in core/Error.hpp propagate to main.
+
+#include <CLI/CLI.hpp>
+#include <functional>
+
+namespace designer::cli {
+
+using Runner = std::function<int()>;
+
+Runner add_export_command(CLI::App& app);
+Runner add_bench_command(CLI::App& app);
+Runner add_params_command(CLI::App& app);
+
+}  // namespace designer::cli

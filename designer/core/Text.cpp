@@ -1,0 +1,52 @@
+#include "designer/core/Text.hpp"
+
+#include <fmt/format.h>
+
+#include <cerrno>
+#include <cstring>
+#include <fstream>
+#include <sstream>
+#include <stdexcept>
+#include <unistd.h>
+
+#include "designer/core/Error.hpp"
+
+namespace designer::core {
+
+std::string format_number(double value) {
+  // {fmt}'s default format for double is the shortest round-trip representation.
+  return fmt::format("{}", value);
+}
+
+void write_file_atomic(const std::filesystem::path& path, std::string_view content) {
+  const auto temporary =
+      path.parent_path() / fmt::format(".{}.tmp-{}", path.filename().string(), ::getpid());
+  {
+    std::ofstream out(temporary, std::ios::binary | std::ios::trunc);
+    if (!out) {
+      throw std::runtime_error(
+          fmt::format("cannot write {}: {}", temporary.string(), std::strerror(errno)));
+    }
+    out.write(content.data(), static_cast<std::streamsize>(content.size()));
+    out.flush();
+    if (!out) throw std::runtime_error(fmt::format("cannot write {}", temporary.string()));
+  }
+  std::filesystem::rename(temporary, path);
+}
+
+std::string read_text_file(const std::filesystem::path& path, std::string_view what) {
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(path, ec)) {
+    throw InputError(std::string(what), fmt::format("= {}: no such file", path.string()));
+  }
+  std::ifstream in(path, std::ios::binary);
+  if (!in) {
+    throw InputError(std::string(what),
+                     fmt::format("= {}: cannot be read ({})", path.string(), std::strerror(errno)));
+  }
+  std::ostringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
+
+}  // namespace designer::core

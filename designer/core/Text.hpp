@@ -1,0 +1,22 @@
+#pragma once
+// Small text helpers shared by all modules: number formatting that round-trips and
+// reads well in messages and generated files, and atomic file writes.
+
+#include <filesystem>
+#include <string>
+#include <string_view>
+
+namespace designer::core {
+
+/// Shortest decimal text that reads back to the same double ("35", "0.3", "1e-06").
+[[nodiscard]] std::string format_number(double value);
+
+/// Write a file under a temporary name in the same folder and rename it into place, so that
+/// a reader never sees half a file. Throws std::runtime_error naming the path on failure.
+void write_file_atomic(const std::filesystem::path& path, std::string_view content);
+
+/// Whole file as text; throws InputError naming the path if it is missing or unreadable.
+[[nodiscard]] std::string read_text_file(const std::filesystem::path& path,
+                                         std::string_view what);
+
+}  // namespace designer::core

@@ -1,0 +1,374 @@
+#include "designer/geometry/FeedZoneCad.hpp"
+
+#include <fmt/format.h>
+#include <gmsh.h>
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+
+#include "designer/core/Error.hpp"
+#include "designer/geometry/ClosedForm.hpp"
+#include "designer/geometry/GmshModel.hpp"
+
+namespace designer::geometry {
+namespace {
+
+namespace occ = gmsh::model::occ;
+using gmsh::vectorpair;
+using std::numbers::pi;
+using namespace detail;
+
+constexpr double kMm = 1e3;        // m -> mm: gmsh works in the CAD unit
+constexpr double kMm3 = 1e-9;      // mm³ -> m³
+constexpr double kFlatTol = 1e-6;  // mm: a face is planar at a coordinate within this
+constexpr int kHelixPointsPerTurn = 32;  // docs/geometry.md: ~0.01 mm from the true helix
+
+// Runs a CAD operation under the worker's watchdog and translates gmsh's failures.
+template <class Body>
+auto guarded(const core::OperationLog& log, double limit_s, const std::string& name, Body&& body) {
+  return log.run(name, limit_s, [&] {
+    try {
+      return body();
+    } catch (const std::string& message) {
+      throw core::DesignError(fmt::format("CAD operation '{}' failed: {}", name, message));
+    }
+  });
+}
+
+vectorpair volumes_of(const vectorpair& entities) {
+  vectorpair volumes;
+  for (const auto& entity : entities) {
+    if (entity.first == 3) volumes.push_back(entity);
+  }
+  return volumes;
+}
+
+int single_volume(const vectorpair& result, const std::string& what) {
+  const auto volumes = volumes_of(result);
+  if (volumes.size() != 1) {
+    throw core::DesignError(fmt::format("{} gave {} solids instead of one", what, volumes.size()));
+  }
+  return volumes.front().second;
+}
+
+vectorpair fuse(const vectorpair& objects, const vectorpair& tools) {
+  vectorpair out;
+  std::vector<vectorpair> map;
+  occ::fuse(objects, tools, out, map);
+  return out;
+}
+
+// A closed rectangular wire in the plane y = const, centred on (0, y, zc).
+int rectangle_wire_y(double y, double half_x, double zc, double half_z) {
+  const int p1 = occ::addPoint(-half_x, y, zc - half_z);
+  const int p2 = occ::addPoint(half_x, y, zc - half_z);
+  const int p3 = occ::addPoint(half_x, y, zc + half_z);
+  const int p4 = occ::addPoint(-half_x, y, zc + half_z);
+  return occ::addWire({occ::addLine(p1, p2), occ::addLine(p2, p3), occ::addLine(p3, p4), occ::addLine(p4, p1)});
+}
+
+int frustum(double y0, double half_x0, double half_z0, double y1, double half_x1, double half_z1, double zc) {
+  vectorpair out;
+  occ::addThruSections({rectangle_wire_y(y0, half_x0, zc, half_z0), rectangle_wire_y(y1, half_x1, zc, half_z1)},
+                       out, -1, true, true);
+  return single_volume(out, "hopper funnel loft");
+}
+
+bool is_flat(int surface, int axis, double at) {
+  const auto box = bounding_box(2, surface);
+  return std::abs(box[axis] - at) < kFlatTol && std::abs(box[axis + 3] - at) < kFlatTol;
+}
+
+std::vector<int> surfaces_except(const std::vector<int>& surfaces, const std::vector<int>& drop) {
+  std::vector<int> kept;
+  for (int s : surfaces) {
+    if (std::find(drop.begin(), drop.end(), s) == drop.end()) kept.push_back(s);
+  }
+  return kept;
+}
+
+mesh::MeshRequirements solid(double max_edge, double cad_volume, std::optional<double> closed_form = {}) {
+  return {mesh::MeshKind::solid, max_edge, cad_volume, closed_form};
+}
+
+mesh::MeshRequirements surface(double max_edge) { return {mesh::MeshKind::surface, max_edge, {}, {}}; }
+
+// Dimensions in mm, derived once from the spec.
+struct Dims {
+  explicit Dims(const params::FeedZoneSpec& spec)
+      : r(spec.barrel.d / 2 * kMm),
+        r_fill(spec.barrel.d_z_max / 2 * kMm),
+        r_outer(params::barrel_outer_diameter(spec.barrel) / 2 * kMm),
+        l_fill(spec.barrel.filling_length * kMm),
+        l_cone(params::cone_length(spec.barrel) * kMm),
+        z_cone_end(params::cone_end(spec.barrel) * kMm),
+        length(spec.barrel.length * kMm),
+        z_groove_end(params::groove_end(spec.barrel) * kMm),
+        z_hopper(params::hopper_opening_start(spec) * kMm),
+        max_size(spec.mesh.max_size * kMm) {}
+  double r, r_fill, r_outer, l_fill, l_cone, z_cone_end, length, z_groove_end, z_hopper, max_size;
+  [[nodiscard]] bool has_cone() const { return l_cone > 1e-9; }
+};
+
+// Bore = filling cylinder + cone + nominal cylinder + grooves + throat. Returns its tag.
+int build_bore(const params::FeedZoneSpec& spec, const Dims& d, const CadOptions& options,
+               const core::OperationLog& log) {
+  const auto& grooves = spec.barrel.grooves;
+  const double limit = options.operation_limit_s;
+  vectorpair tools;
+  const int fill = occ::addCylinder(0, 0, 0, 0, 0, d.l_fill, d.r_fill);
+  if (d.has_cone()) tools.push_back({3, occ::addCone(0, 0, d.l_fill, 0, 0, d.l_cone, d.r_fill, d.r)});
+  tools.push_back({3, occ::addCylinder(0, 0, d.z_cone_end, 0, 0, d.length - d.z_cone_end, d.r)});
+
+  if (grooves.count > 0) {
+    // A groove is the envelope "bore offset outward by the depth" cut to a slab of the
+    // groove's width: constant depth under the cone and the bore, parallel side walls,
+    // a square step at its end (a tapering end would leave slivers, docs/geometry.md).
+    const double h = grooves.depth * kMm, w = grooves.width * kMm;
+    vectorpair envelope;
+    if (d.has_cone()) envelope.push_back({3, occ::addCone(0, 0, d.l_fill, 0, 0, d.l_cone, d.r_fill + h, d.r + h)});
+    envelope.push_back(
+        {3, occ::addCylinder(0, 0, d.z_cone_end, 0, 0, d.z_groove_end - d.z_cone_end, d.r + h)});
+    vectorpair slabs;
+    for (int i = 0; i < grooves.count; ++i) {
+      const int box = occ::addBox(0, -w / 2, d.l_fill, d.r_outer + 1, w, d.z_groove_end - d.l_fill);
+      occ::rotate({{3, box}}, 0, 0, 0, 0, 0, 1, 2 * pi * i / grooves.count);
+      slabs.push_back({3, box});
+    }
+    guarded(log, limit, "groove envelope and slabs", [&] {
+      if (envelope.size() > 1) envelope = fuse({envelope.front()}, {envelope.begin() + 1, envelope.end()});
+      if (slabs.size() > 1) slabs = fuse({slabs.front()}, {slabs.begin() + 1, slabs.end()});
+      return 0;
+    });
+    const vectorpair groove_bodies = guarded(log, limit, "intersect groove envelope with slabs", [&] {
+      vectorpair out;
+      std::vector<vectorpair> map;
+      occ::intersect(envelope, slabs, out, map);
+      return volumes_of(out);
+    });
+    // The slabs meet at the axis, so the grooves come out as one star-shaped body (its
+    // core lies inside the bore); what matters is that something came out.
+    if (groove_bodies.empty()) throw core::DesignError("groove construction gave no solid");
+    tools.insert(tools.end(), groove_bodies.begin(), groove_bodies.end());
+  }
+
+  const double w_open = spec.hopper.opening_width * kMm, l_open = spec.hopper.opening_length * kMm;
+  tools.push_back({3, occ::addBox(-w_open / 2, 0, d.z_hopper, w_open, d.r_outer, l_open)});
+  const int bore = guarded(log, limit, "fuse bore, cone, grooves and hopper throat", [&] {
+    return single_volume(fuse({{3, fill}}, tools), "fusing the bore");
+  });
+  occ::synchronize();
+  return bore;
+}
+
+}  // namespace
+
+PartOutput build_barrel_and_hopper(const params::FeedZoneSpec& spec, const CadOptions& options,
+                                   const core::OperationLog& log) {
+  const Dims d(spec);
+  const double limit = options.operation_limit_s;
+  const double max_edge = spec.mesh.max_size;
+  PartOutput output;
+  GmshSession session;
+
+  // --- Barrel: mesh the bore first, then cut it from the tube for the barrel part.
+  new_model("barrel");
+  const int bore = build_bore(spec, d, options, log);
+  const double bore_volume_occ = occ_volume(bore) * kMm3;
+  guarded(log, limit, "mesh bore surfaces", [&] {
+    mesh_surfaces(d.max_size, spec.mesh.points_per_circle);
+    return 0;
+  });
+  const auto bore_surfaces = boundary_surfaces(bore);
+  std::vector<int> openings;  // the throat's top (into the hopper) and the outlet end
+  for (int s : bore_surfaces) {
+    if (is_flat(s, 1, d.r_outer) || is_flat(s, 2, d.length)) openings.push_back(s);
+  }
+  if (openings.size() != 2) {
+    throw core::DesignError(fmt::format("bore: found {} opening faces instead of 2 (throat top, outlet)",
+                                        openings.size()));
+  }
+  auto bore_mesh = surface_triangles(bore_surfaces);
+  output.meshes.push_back({"bore_solid", "closed bore (particle space), for the checks", bore_mesh,
+                           solid(max_edge, bore_volume_occ, geometry::bore_volume(spec)), false});
+  output.meshes.push_back({"barrel_bore",
+                           "bore surface the particles touch: back wall, filling zone, cone, grooves, "
+                           "throat; open at the hopper and the outlet",
+                           bore_mesh.without_patches(openings), surface(max_edge), true});
+  output.volumes.push_back({"bore", bore_volume_occ, geometry::bore_volume(spec)});
+
+  const int barrel = guarded(log, limit, "cut the bore from the barrel tube", [&] {
+    const int tube = occ::addCylinder(0, 0, 0, 0, 0, d.length, d.r_outer);
+    vectorpair out;
+    std::vector<vectorpair> map;
+    occ::cut({{3, tube}}, {{3, bore}}, out, map);
+    return single_volume(out, "cutting the bore from the tube");
+  });
+  occ::synchronize();
+  keep_only_volumes({barrel});
+  output.volumes.push_back({"barrel", occ_volume(barrel) * kMm3, geometry::barrel_part_volume(spec)});
+  if (!options.step_dir.empty()) write_step(options.step_dir / "barrel.step", "barrel");
+
+  // --- Hopper: a funnel of sheet on a saddle flange; its cavity gives the DEM walls.
+  new_model("hopper");
+  const auto& hopper = spec.hopper;
+  const double t = hopper.wall_thickness * kMm, height = hopper.height * kMm;
+  const double hx0 = hopper.opening_width / 2 * kMm, hz0 = hopper.opening_length / 2 * kMm;
+  const double hx1 = hopper.top_width / 2 * kMm, hz1 = hopper.top_length / 2 * kMm;
+  const double zc = d.z_hopper + hz0;
+  // The funnel stands on a flange of the sheet's thickness whose underside follows the
+  // tube (a saddle); the flange's hole continues the throat up to the funnel.
+  const double y0 = d.r_outer, y_flange = d.r_outer + t, y1 = d.r_outer + height;
+  const int funnel_cavity = frustum(y_flange, hx0, hz0, y1, hx1, hz1, zc);
+  const int outer = frustum(y_flange, hx0 + t, hz0 + t, y1, hx1 + t, hz1 + t, zc);
+  const int cavity = guarded(log, limit, "hopper cavity", [&] {
+    const int neck = occ::addBox(-hx0, y0, d.z_hopper, 2 * hx0, t, 2 * hz0);
+    return single_volume(fuse({{3, funnel_cavity}}, {{3, neck}}), "fusing the hopper cavity");
+  });
+  const int hopper_solid = guarded(log, limit, "hopper funnel and flange", [&] {
+    vectorpair out;
+    std::vector<vectorpair> map;
+    occ::cut({{3, outer}}, {{3, cavity}}, out, map, -1, true, false);
+    const int shell = single_volume(out, "hollowing the hopper");
+    const double y_low = std::sqrt(d.r_outer * d.r_outer - (hx0 + t) * (hx0 + t)) - 1.0;
+    const int block = occ::addBox(-(hx0 + t), y_low, d.z_hopper - t, 2 * (hx0 + t), y_flange - y_low, 2 * (hz0 + t));
+    const int tube = occ::addCylinder(0, 0, d.z_hopper - t - 1, 0, 0, 2 * (hz0 + t) + 2, d.r_outer);
+    const int hole = occ::addBox(-hx0, y_low - 1, d.z_hopper, 2 * hx0, y_flange - y_low + 2, 2 * hz0);
+    occ::cut({{3, block}}, {{3, tube}, {3, hole}}, out, map);
+    const int flange = single_volume(out, "cutting the hopper flange");
+    return single_volume(fuse({{3, shell}}, {{3, flange}}), "fusing hopper and flange");
+  });
+  // DEM helpers: the outlet disk at the end of the section and the insertion face 10 %
+  // below the hopper's top.
+  const bool grooves_to_end = spec.barrel.grooves.count > 0 && d.z_groove_end >= d.length - kFlatTol;
+  const double r_outlet = d.r + (grooves_to_end ? spec.barrel.grooves.depth * kMm : 0.0);
+  const int outlet = occ::addDisk(0, 0, d.length, r_outlet, r_outlet);
+  const double y_insert = y0 + 0.9 * height;
+  const double ix = 0.9 * (hx0 + 0.9 * (hx1 - hx0)), iz = 0.9 * (hz0 + 0.9 * (hz1 - hz0));
+  const int p1 = occ::addPoint(-ix, y_insert, zc - iz), p2 = occ::addPoint(ix, y_insert, zc - iz);
+  const int p3 = occ::addPoint(ix, y_insert, zc + iz), p4 = occ::addPoint(-ix, y_insert, zc + iz);
+  const int insertion_face = occ::addPlaneSurface({occ::addCurveLoop(
+      {occ::addLine(p1, p2), occ::addLine(p2, p3), occ::addLine(p3, p4), occ::addLine(p4, p1)})});
+  occ::synchronize();
+  const double hopper_volume = occ_volume(hopper_solid) * kMm3;
+  guarded(log, limit, "mesh hopper and helper surfaces", [&] {
+    mesh_surfaces(d.max_size, spec.mesh.points_per_circle);
+    return 0;
+  });
+  std::vector<int> cavity_ends;
+  const auto cavity_surfaces = boundary_surfaces(cavity);
+  for (int s : cavity_surfaces) {
+    if (is_flat(s, 1, y0) || is_flat(s, 1, y1)) cavity_ends.push_back(s);
+  }
+  output.meshes.push_back({"hopper_solid", "hopper part, for the checks",
+                           surface_triangles(boundary_surfaces(hopper_solid)), solid(max_edge, hopper_volume),
+                           false});
+  output.meshes.push_back({"hopper_walls", "inner walls of the hopper funnel (open top and bottom)",
+                           surface_triangles(surfaces_except(cavity_surfaces, cavity_ends)), surface(max_edge),
+                           true});
+  output.meshes.push_back({"outlet", "planar outlet disk at the end of the section: counts the mass flow",
+                           surface_triangles({outlet}), surface(max_edge), true});
+  output.meshes.push_back({"insertion", "planar insertion face in the hopper: particles enter here",
+                           surface_triangles({insertion_face}), surface(max_edge), true});
+  output.volumes.push_back({"hopper", hopper_volume, std::nullopt});
+  keep_only_volumes({hopper_solid});
+  if (!options.step_dir.empty()) write_step(options.step_dir / "hopper.step", "hopper");
+  return output;
+}
+
+PartOutput build_screw(const params::FeedZoneSpec& spec, const CadOptions& options, const core::OperationLog& log) {
+  const Dims d(spec);
+  const auto& screw = spec.screw;
+  const double limit = options.operation_limit_s;
+  const double r_root = params::screw_root_diameter(spec) / 2 * kMm;
+  const double r_tip = params::screw_tip_diameter(spec) / 2 * kMm;
+  const double r_root_fill = screw.root_diameter_filling / 2 * kMm;
+  const bool conical = screw.conical_root && std::abs(r_root_fill - r_root) > 1e-6;
+  const double pitch = screw.pitch * kMm, width = screw.flight_width * kMm, length = screw.length * kMm;
+  PartOutput output;
+  GmshSession session;
+  new_model("screw");
+
+  // The flight: its axial profile swept along a helix with the Frenet trihedron, the only
+  // one that keeps a helical sweep exact (docs/geometry.md). It reaches 0.5 mm into the
+  // root so that the fuse has overlap, and starts/ends 1 mm inside the core's ends so that
+  // no faces coincide (coincident faces make OCC's fuse hang).
+  const double r_in = std::max(0.5 * std::min(r_root, conical ? r_root_fill : r_root),
+                               std::min(r_root, conical ? r_root_fill : r_root) - 0.5);
+  const double z0 = 1.0, z1 = length - 1.0 - width;
+  const double turns = (z1 - z0) / pitch;
+  const int points = std::max(8, static_cast<int>(std::ceil(turns * kHelixPointsPerTurn)));
+  std::vector<int> helix;
+  for (int i = 0; i <= points; ++i) {
+    const double angle = 2 * pi * turns * i / points;
+    helix.push_back(occ::addPoint(r_in * std::cos(angle), r_in * std::sin(angle), z0 + pitch * angle / (2 * pi)));
+  }
+  const int path = occ::addWire({occ::addSpline(helix)});
+  const int q1 = occ::addPoint(r_in, 0, z0), q2 = occ::addPoint(r_tip, 0, z0);
+  const int q3 = occ::addPoint(r_tip, 0, z0 + width), q4 = occ::addPoint(r_in, 0, z0 + width);
+  const int profile = occ::addPlaneSurface(
+      {occ::addCurveLoop({occ::addLine(q1, q2), occ::addLine(q2, q3), occ::addLine(q3, q4), occ::addLine(q4, q1)})});
+  vectorpair flights = guarded(log, limit, "sweep the flight along the helix", [&] {
+    vectorpair out;
+    occ::addPipe({{2, profile}}, path, out, "Frenet");
+    return vectorpair{{3, single_volume(out, "sweeping the flight")}};
+  });
+  for (int k = 1; k < screw.flights; ++k) {
+    vectorpair copy;
+    occ::copy({flights.front()}, copy);
+    occ::rotate(copy, 0, 0, 0, 0, 0, 1, 2 * pi * k / screw.flights);
+    flights.push_back(copy.front());
+  }
+
+  int screw_volume = -1;
+  if (!conical) {
+    screw_volume = guarded(log, limit, "fuse flight and screw root", [&] {
+      const int core = occ::addCylinder(0, 0, 0, 0, 0, length, r_root);
+      return single_volume(fuse({{3, core}}, flights), "fusing the screw");
+    });
+  } else {
+    // A conical root fused in one go fails or hangs in OCC 7.6; fusing zone by zone with
+    // single-face core pieces, then the zones without unification, works (docs/geometry.md).
+    struct Zone {
+      double z0, z1, r0, r1;
+    };
+    const std::vector<Zone> zones{{0, d.l_fill, r_root_fill, r_root_fill},
+                                  {d.l_fill, d.z_cone_end, r_root_fill, r_root},
+                                  {d.z_cone_end, length, r_root, r_root}};
+    vectorpair pieces;
+    for (size_t i = 0; i < zones.size(); ++i) {
+      const auto& zone = zones[i];
+      pieces.push_back({3, guarded(log, limit, fmt::format("fuse flight and root, screw zone {}", i + 1), [&] {
+                          vectorpair copy, out;
+                          std::vector<vectorpair> map;
+                          occ::copy(flights, copy);
+                          const int slab = occ::addCylinder(0, 0, zone.z0, 0, 0, zone.z1 - zone.z0, r_tip + 1);
+                          occ::intersect(copy, {{3, slab}}, out, map);
+                          const int core = zone.r0 == zone.r1
+                                               ? occ::addCylinder(0, 0, zone.z0, 0, 0, zone.z1 - zone.z0, zone.r0)
+                                               : occ::addCone(0, 0, zone.z0, 0, 0, zone.z1 - zone.z0, zone.r0, zone.r1);
+                          return single_volume(fuse({{3, core}}, volumes_of(out)), "fusing a screw zone");
+                        })});
+    }
+    occ::remove(flights, true);
+    screw_volume = guarded(log, limit, "fuse the screw zones", [&] {
+      gmsh::option::setNumber("Geometry.OCCUnionUnify", 0);
+      return single_volume(fuse({pieces.front()}, {pieces.begin() + 1, pieces.end()}), "fusing the screw zones");
+    });
+  }
+  occ::synchronize();
+  keep_only_volumes({screw_volume});
+  const double volume = occ_volume(screw_volume) * kMm3;
+  if (!options.step_dir.empty()) write_step(options.step_dir / "screw.step", "screw");
+  guarded(log, limit, "mesh screw surfaces", [&] {
+    mesh_surfaces(d.max_size, spec.mesh.points_per_circle);
+    return 0;
+  });
+  output.meshes.push_back({"screw", "screw surface (closed): root, flights, ends", surface_triangles(boundary_surfaces(screw_volume)),
+                           solid(spec.mesh.max_size, volume), true});
+  output.volumes.push_back({"screw", volume, std::nullopt});
+  return output;
+}
+
+}  // namespace designer::geometry

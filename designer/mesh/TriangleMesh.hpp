@@ -1,0 +1,32 @@
+#pragma once
+// The project's triangle surface mesh: shared vertices, triangles, and the CAD face each
+// triangle came from. No third-party types (CGAL and assimp stay inside mesh/*.cpp).
+
+#include <array>
+#include <cstdint>
+#include <vector>
+
+namespace designer::mesh {
+
+using Point = std::array<double, 3>;  ///< m
+using Triangle = std::array<std::uint32_t, 3>;
+
+struct TriangleMesh {
+  std::vector<Point> vertices;     ///< m
+  std::vector<Triangle> triangles; ///< indices into vertices
+  std::vector<int> patches;        ///< per triangle: CAD face id; empty when unknown
+
+  [[nodiscard]] bool empty() const noexcept { return triangles.empty(); }
+
+  /// The triangles whose patch is not in `drop`, with unused vertices removed.
+  [[nodiscard]] TriangleMesh without_patches(const std::vector<int>& drop) const;
+};
+
+/// Signed enclosed volume (divergence theorem), m³; positive for an outward-oriented
+/// closed mesh.
+[[nodiscard]] double signed_volume(const TriangleMesh& mesh);
+
+/// Total area, m².
+[[nodiscard]] double area(const TriangleMesh& mesh);
+
+}  // namespace designer::mesh

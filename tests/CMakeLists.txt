@@ -1,0 +1,1 @@
+# placeholder until the test suite lands
