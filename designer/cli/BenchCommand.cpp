@@ -1,5 +1,6 @@
-// designer bench geometry: time and peak memory of building and exporting the default
-// feed zone (all solids, STEP + STL at 7 mm, all mesh checks), cylindrical and conical root.
+// designer bench geometry: time and peak memory of building and exporting a feed zone
+// (all solids, STEP + STL at 7 mm, all mesh checks): the default study and the largest
+// feed zone of the paper's series (D_Z,max 65 mm at phi_Z 5 deg, the longest cone).
 
 #include <fmt/format.h>
 #include <sys/resource.h>
@@ -8,6 +9,7 @@
 #include <chrono>
 #include <filesystem>
 #include <memory>
+#include <numbers>
 #include <thread>
 #include <unistd.h>
 
@@ -51,30 +53,36 @@ Runner add_bench_command(CLI::App& app) {
   auto* bench = app.add_subcommand("bench", "benchmarks that print speed and memory figures");
   bench->require_subcommand(1);
   auto* geometry_bench = bench->add_subcommand(
-      "geometry", "build and export the default feed zone (STEP + STL at 7 mm + all checks), cylindrical and conical "
-                  "screw root; targets: <= 3 s and <= 500 MB (cylindrical), <= 10 s (conical)");
-  geometry_bench->add_option("--repeat", args->repeat, "runs per variant (the median is reported)")
+      "geometry", "build and export the default feed zone (STEP + STL at 7 mm + all checks) and the largest one; "
+                  "target for the default: <= 3 s and <= 500 MB");
+  geometry_bench->add_option("--repeat", args->repeat, "runs per feed zone (the median is reported)")
       ->check(CLI::Range(1, 20))
       ->capture_default_str();
   return [args] {
     const fs::path dir = fs::temp_directory_path() / fmt::format("designer-bench-{}", ::getpid());
     fmt::print("designer bench geometry: default feed zone, STEP + STL (7 mm) + checks, {} run(s) each, {} cores\n",
                args->repeat, std::thread::hardware_concurrency());
-    fmt::print("{:<12} {:>10} {:>10} {:>10} {:>14} {:>10}  {}\n", "screw root", "median s", "min s", "max s",
+    fmt::print("{:<22} {:>9} {:>7} {:>7} {:>14} {:>10}  {}\n", "feed zone", "median s", "min s", "max s",
                "peak MB (sum)", "triangles", "target");
-    for (const bool conical : {false, true}) {
+    for (const bool largest : {false, true}) {
       params::FeedZoneSpec spec;
-      spec.screw.conical_root = conical;
+      if (largest) {
+        spec.barrel.d_z_max = 65e-3;
+        spec.barrel.phi_z = 5.0 * std::numbers::pi / 180.0;
+      }
       std::vector<Sample> samples;
       for (int i = 0; i < args->repeat; ++i) samples.push_back(run_once(spec, dir));
       std::sort(samples.begin(), samples.end(), [](auto& a, auto& b) { return a.wall_s < b.wall_s; });
       long peak = 0;
       for (const auto& s : samples) peak = std::max(peak, s.peak_kib);
       const double median = samples[samples.size() / 2].wall_s;
-      const double target = conical ? 10.0 : 3.0;
-      fmt::print("{:<12} {:>10.2f} {:>10.2f} {:>10.2f} {:>14.0f} {:>10}  {} {} s{}\n", conical ? "conical" : "cylindrical",
-                 median, samples.front().wall_s, samples.back().wall_s, double(peak) / 1024.0, samples.front().triangles,
-                 median <= target ? "met:" : "MISSED:", target, conical ? "" : ", 500 MB");
+      const std::string target =
+          largest ? "(no target)"
+                  : fmt::format("{} <= 3 s, {} <= 500 MB", median <= 3.0 ? "met" : "MISSED",
+                                double(peak) / 1024.0 <= 500 ? "met" : "MISSED");
+      fmt::print("{:<22} {:>9.2f} {:>7.2f} {:>7.2f} {:>14.0f} {:>10}  {}\n",
+                 largest ? "D_Z,max 65, phi_Z 5" : "default (50 mm, 10 deg)", median, samples.front().wall_s,
+                 samples.back().wall_s, double(peak) / 1024.0, samples.front().triangles, target);
     }
     fs::remove_all(dir);
     return 0;

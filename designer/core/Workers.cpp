@@ -10,6 +10,8 @@
 
 #include <algorithm>
 #include <cerrno>
+#include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <optional>
 
@@ -46,6 +48,7 @@ struct Child {
   std::string buffer;
   std::optional<std::string> operation;  // the operation it is in, if any
   Clock::time_point operation_deadline;
+  Clock::time_point operation_started;
   double operation_limit_s = 0;
   std::string failure;
   bool exited = false;
@@ -55,8 +58,12 @@ struct Child {
   double wall_s = 0;
 };
 
+// DESIGNER_TRACE=1 prints each operation's duration to stderr (for profiling).
+const bool kTrace = std::getenv("DESIGNER_TRACE") != nullptr;
+
 void handle_line(Child& child, const std::string& line) {
   if (line.starts_with("B ")) {
+    child.operation_started = Clock::now();
     const auto space = line.find(' ', 2);
     child.operation_limit_s = std::stod(line.substr(2, space - 2));
     child.operation = line.substr(space + 1);
@@ -64,6 +71,11 @@ void handle_line(Child& child, const std::string& line) {
         Clock::now() + std::chrono::duration_cast<Clock::duration>(
                            std::chrono::duration<double>(child.operation_limit_s));
   } else if (line == "E") {
+    if (kTrace && child.operation) {
+      std::fprintf(stderr, "[trace] %s: %s %.3f s (at %.3f s)\n", child.name.c_str(), child.operation->c_str(),
+                   std::chrono::duration<double>(Clock::now() - child.operation_started).count(),
+                   std::chrono::duration<double>(Clock::now() - child.started).count());
+    }
     child.operation.reset();
   } else if (line.starts_with("X ")) {
     child.failure = line.substr(2);

@@ -58,6 +58,14 @@ double bore_volume(const params::FeedZoneSpec& spec) {
   return volume + throat_volume(spec, false);
 }
 
+double screw_volume(const params::FeedZoneSpec& spec) {
+  const auto& screw = spec.screw;
+  const double r_root = params::screw_root_diameter(spec) / 2, r_tip = params::screw_tip_diameter(spec) / 2;
+  const double turns = (screw.length - 2 * kFlightEndGap - screw.flight_width) / screw.pitch;
+  return pi * r_root * r_root * screw.length +
+         screw.flights * pi * turns * screw.flight_width * (r_tip * r_tip - r_root * r_root);
+}
+
 double barrel_part_volume(const params::FeedZoneSpec& spec) {
   const double r_outer = params::barrel_outer_diameter(spec.barrel) / 2;
   const double tube = pi * r_outer * r_outer * spec.barrel.length;

@@ -22,7 +22,12 @@ using namespace detail;
 constexpr double kMm = 1e3;        // m -> mm: gmsh works in the CAD unit
 constexpr double kMm3 = 1e-9;      // mm³ -> m³
 constexpr double kFlatTol = 1e-6;  // mm: a face is planar at a coordinate within this
-constexpr int kHelixPointsPerTurn = 32;  // docs/geometry.md: ~0.01 mm from the true helix
+// Helix interpolation points per turn. 24 keeps the swept flight's volume within 3e-4 of
+// the closed form (32: 1e-4, 16: 8e-4) while the flight/root fuse, the slowest CAD step,
+// takes ~40 % less time than at 32.
+constexpr int kHelixPointsPerTurn = 24;
+/// Relative tolerance of the screw's OCC volume against its closed form (spline helix).
+constexpr double kScrewVolumeTolerance = 1e-3;
 
 // Runs a CAD operation under the worker's watchdog and translates gmsh's failures.
 template <class Body>
@@ -283,8 +288,6 @@ PartOutput build_screw(const params::FeedZoneSpec& spec, const CadOptions& optio
   const double limit = options.operation_limit_s;
   const double r_root = params::screw_root_diameter(spec) / 2 * kMm;
   const double r_tip = params::screw_tip_diameter(spec) / 2 * kMm;
-  const double r_root_fill = screw.root_diameter_filling / 2 * kMm;
-  const bool conical = screw.conical_root && std::abs(r_root_fill - r_root) > 1e-6;
   const double pitch = screw.pitch * kMm, width = screw.flight_width * kMm, length = screw.length * kMm;
   PartOutput output;
   GmshSession session;
@@ -294,9 +297,8 @@ PartOutput build_screw(const params::FeedZoneSpec& spec, const CadOptions& optio
   // one that keeps a helical sweep exact (docs/geometry.md). It reaches 0.5 mm into the
   // root so that the fuse has overlap, and starts/ends 1 mm inside the core's ends so that
   // no faces coincide (coincident faces make OCC's fuse hang).
-  const double r_in = std::max(0.5 * std::min(r_root, conical ? r_root_fill : r_root),
-                               std::min(r_root, conical ? r_root_fill : r_root) - 0.5);
-  const double z0 = 1.0, z1 = length - 1.0 - width;
+  const double r_in = std::max(0.5 * r_root, r_root - 0.5);
+  const double z0 = kFlightEndGap * kMm, z1 = length - kFlightEndGap * kMm - width;
   const double turns = (z1 - z0) / pitch;
   const int points = std::max(8, static_cast<int>(std::ceil(turns * kHelixPointsPerTurn)));
   std::vector<int> helix;
@@ -321,53 +323,24 @@ PartOutput build_screw(const params::FeedZoneSpec& spec, const CadOptions& optio
     flights.push_back(copy.front());
   }
 
-  int screw_volume = -1;
-  if (!conical) {
-    screw_volume = guarded(log, limit, "fuse flight and screw root", [&] {
-      const int core = occ::addCylinder(0, 0, 0, 0, 0, length, r_root);
-      return single_volume(fuse({{3, core}}, flights), "fusing the screw");
-    });
-  } else {
-    // A conical root fused in one go fails or hangs in OCC 7.6; fusing zone by zone with
-    // single-face core pieces, then the zones without unification, works (docs/geometry.md).
-    struct Zone {
-      double z0, z1, r0, r1;
-    };
-    const std::vector<Zone> zones{{0, d.l_fill, r_root_fill, r_root_fill},
-                                  {d.l_fill, d.z_cone_end, r_root_fill, r_root},
-                                  {d.z_cone_end, length, r_root, r_root}};
-    vectorpair pieces;
-    for (size_t i = 0; i < zones.size(); ++i) {
-      const auto& zone = zones[i];
-      pieces.push_back({3, guarded(log, limit, fmt::format("fuse flight and root, screw zone {}", i + 1), [&] {
-                          vectorpair copy, out;
-                          std::vector<vectorpair> map;
-                          occ::copy(flights, copy);
-                          const int slab = occ::addCylinder(0, 0, zone.z0, 0, 0, zone.z1 - zone.z0, r_tip + 1);
-                          occ::intersect(copy, {{3, slab}}, out, map);
-                          const int core = zone.r0 == zone.r1
-                                               ? occ::addCylinder(0, 0, zone.z0, 0, 0, zone.z1 - zone.z0, zone.r0)
-                                               : occ::addCone(0, 0, zone.z0, 0, 0, zone.z1 - zone.z0, zone.r0, zone.r1);
-                          return single_volume(fuse({{3, core}}, volumes_of(out)), "fusing a screw zone");
-                        })});
-    }
-    occ::remove(flights, true);
-    screw_volume = guarded(log, limit, "fuse the screw zones", [&] {
-      gmsh::option::setNumber("Geometry.OCCUnionUnify", 0);
-      return single_volume(fuse({pieces.front()}, {pieces.begin() + 1, pieces.end()}), "fusing the screw zones");
-    });
-  }
+  const int screw_volume = guarded(log, limit, "fuse flight and screw root", [&] {
+    const int core = occ::addCylinder(0, 0, 0, 0, 0, length, r_root);
+    return single_volume(fuse({{3, core}}, flights), "fusing the screw");
+  });
   occ::synchronize();
   keep_only_volumes({screw_volume});
   const double volume = occ_volume(screw_volume) * kMm3;
-  if (!options.step_dir.empty()) write_step(options.step_dir / "screw.step", "screw");
+  if (!options.step_dir.empty()) {
+    log.run("write screw.step", limit, [&] { write_step(options.step_dir / "screw.step", "screw"); });
+  }
   guarded(log, limit, "mesh screw surfaces", [&] {
     mesh_surfaces(d.max_size, spec.mesh.points_per_circle);
     return 0;
   });
-  output.meshes.push_back({"screw", "screw surface (closed): root, flights, ends", surface_triangles(boundary_surfaces(screw_volume)),
-                           solid(spec.mesh.max_size, volume), true});
-  output.volumes.push_back({"screw", volume, std::nullopt});
+  auto screw_mesh = log.run("extract screw mesh", limit, [&] { return surface_triangles(boundary_surfaces(screw_volume)); });
+  output.meshes.push_back({"screw", "screw surface (closed): root, flights, ends", std::move(screw_mesh),
+                           solid(spec.mesh.max_size, volume, geometry::screw_volume(spec)), true});
+  output.volumes.push_back({"screw", volume, geometry::screw_volume(spec), kScrewVolumeTolerance});
   return output;
 }
 

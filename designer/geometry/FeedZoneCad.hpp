@@ -25,11 +25,16 @@ struct GeneratedMesh {
   bool exported = true;     ///< false: a closed solid mesh used only for the checks
 };
 
+/// OCC volumes of solids made of primitives agree with the closed forms to ~1e-9
+/// (docs/geometry.md); anything worse means the CAD model is not the solid we meant.
+inline constexpr double kCadVolumeTolerance = 1e-6;
+
 /// Volume of a CAD solid from OCC mass properties, and its closed form where we have one.
 struct CadVolume {
   std::string part;
   double occ = 0;                      ///< m³
   std::optional<double> closed_form;   ///< m³
+  double tolerance = kCadVolumeTolerance;  ///< allowed relative deviation
 };
 
 struct PartOutput {

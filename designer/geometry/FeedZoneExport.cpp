@@ -58,6 +58,7 @@ mesh::MeshReport report_from_json(const json& j) {
 json to_json(const CadVolume& v) {
   json out = {{"part", v.part}, {"occ_volume_mm3", v.occ * 1e9}};
   if (v.closed_form) {
+    out["tolerance"] = v.tolerance;
     out["closed_form_volume_mm3"] = *v.closed_form * 1e9;
     out["relative_deviation"] = (v.occ - *v.closed_form) / *v.closed_form;
   }
@@ -72,10 +73,12 @@ void finish_part(PartOutput part, const ExportOptions& options, const fs::path& 
   std::string failures;
   for (auto& generated : part.meshes) {
     log.begin(fmt::format("check mesh {}", generated.name), options.operation_limit_s);
+    if (generated.requirements.max_edge > 0) mesh::split_long_edges(generated.mesh, generated.requirements.max_edge);
     mesh::orient(generated.mesh, generated.requirements.kind);
     const auto report = mesh::check(generated.mesh, generated.name, generated.requirements);
     log.end();
     std::string file;
+    log.begin(fmt::format("write mesh {}", generated.name), options.operation_limit_s);
     if (generated.exported && report.passed()) {
       for (auto format : options.mesh_formats) {
         const fs::path path = dir / "meshes" / (generated.name + std::string(mesh::extension(format)));
@@ -83,15 +86,16 @@ void finish_part(PartOutput part, const ExportOptions& options, const fs::path& 
         if (format == mesh::MeshFormat::stl) file = fs::relative(path, dir).string();
       }
     }
+    log.end();
     if (!report.passed()) failures += (failures.empty() ? "" : "; ") + report.failures();
     fragment["meshes"].push_back(to_json(report, generated.description, file));
   }
   for (const auto& volume : part.volumes) {
     fragment["cad"].push_back(to_json(volume));
-    if (volume.closed_form && std::abs(volume.occ - *volume.closed_form) > kCadVolumeTolerance * *volume.closed_form) {
+    if (volume.closed_form && std::abs(volume.occ - *volume.closed_form) > volume.tolerance * *volume.closed_form) {
       failures += (failures.empty() ? "" : "; ") +
-                  fmt::format("{}: CAD volume {:.6g} mm3 differs from the closed form {:.6g} mm3", volume.part,
-                              volume.occ * 1e9, *volume.closed_form * 1e9);
+                  fmt::format("{}: CAD volume {:.6g} mm3 differs from the closed form {:.6g} mm3 by more than {:g}",
+                              volume.part, volume.occ * 1e9, *volume.closed_form * 1e9, volume.tolerance);
     }
   }
   core::write_file_atomic(dir / ".work" / (worker + ".json"), fragment.dump());

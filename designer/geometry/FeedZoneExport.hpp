@@ -13,10 +13,6 @@
 
 namespace designer::geometry {
 
-/// OCC volumes agree with the closed forms to ~1e-9 (docs/geometry.md); anything worse
-/// than this means the CAD model is not the solid we meant.
-inline constexpr double kCadVolumeTolerance = 1e-6;
-
 struct ExportOptions {
   bool step = true;                                             ///< write cad/<part>.step
   std::vector<mesh::MeshFormat> mesh_formats{mesh::MeshFormat::stl};  ///< meshes/<name>.<ext>

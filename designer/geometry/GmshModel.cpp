@@ -15,7 +15,7 @@
 namespace designer::geometry::detail {
 
 namespace {
-constexpr double kSizeOvershoot = 1.5;
+constexpr double kSizeOvershoot = 1.15;
 }  // namespace
 
 GmshSession::GmshSession() {
@@ -69,8 +69,8 @@ void mesh_surfaces(double max_size_mm, int points_per_circle) {
     gmsh::model::getType(dim, tag, type);
     if (type == "Line" || type == "Plane") flat.insert(dim * 1000000LL + tag);
   }
-  // gmsh's Delaunay mesher overshoots its target edge length by up to ~50 %; aim below
-  // the bound so that the element-size check (a hard limit) holds.
+  // gmsh's Delaunay mesher overshoots its target edge length now and then (up to ~50 %);
+  // aim a little below the bound; mesh::split_long_edges() then enforces it exactly.
   const double target = max_size_mm / kSizeOvershoot;
   const double n = points_per_circle;
   gmsh::model::mesh::setSizeCallback([flat, target, n](int dim, int tag, double x, double y, double) {

@@ -22,6 +22,12 @@ struct TriangleMesh {
   [[nodiscard]] TriangleMesh without_patches(const std::vector<int>& drop) const;
 };
 
+/// Splits every edge longer than `max_edge` at its midpoint (longest edge first, both
+/// triangles of the edge together, so the mesh stays conforming) until none is longer.
+/// Mesh generators overshoot their target size now and then; this makes the size bound
+/// hold exactly. Returns the number of splits.
+std::size_t split_long_edges(TriangleMesh& mesh, double max_edge);
+
 /// Signed enclosed volume (divergence theorem), m³; positive for an outward-oriented
 /// closed mesh.
 [[nodiscard]] double signed_volume(const TriangleMesh& mesh);

@@ -43,8 +43,6 @@ struct ScrewSpec {
   double flight_width = 3.5e-3;         ///< m, axial flight land width 0.1·D [choice]
   double clearance = 0.3e-3;            ///< m, radial gap between flight tip and nominal bore [choice]
   double length = 360e-3;               ///< m, from the back wall; ≤ barrel length [choice]
-  bool conical_root = false;            ///< root diameter changes under the cone [choice]
-  double root_diameter_filling = 21e-3; ///< m, root under the filling zone if conical_root [choice]
 };
 
 struct MeshSpec {

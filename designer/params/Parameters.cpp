@@ -82,11 +82,6 @@ const std::array kParameters{
            "radial gap between flight tip and nominal bore [choice]"),
     LENGTH("screw.length_mm", screw.length,
            "screw length from the back wall, <= barrel length [choice]"),
-    FLAG("screw.conical_root", screw.conical_root,
-         "root diameter changes under the cone, from root_diameter_filling_mm to the nominal "
-         "root [choice]"),
-    LENGTH("screw.root_diameter_filling_mm", screw.root_diameter_filling,
-           "root diameter under the filling zone when conical_root = true [choice]"),
     LENGTH("mesh.max_size_mm", mesh.max_size, "largest triangle edge of the DEM meshes [paper: 7]"),
     COUNT("mesh.points_per_circle", mesh.points_per_circle,
           "edges per full circle on curved faces; 40 keeps the chord error of volumes < 0.5 % "

@@ -149,16 +149,6 @@ std::vector<core::Issue> validate(const FeedZoneSpec& spec) {
                 fmt::format("must be >= one pitch plus two flight widths ({} mm)",
                             format_number(check("screw.pitch_mm") + 2 * flight_width)),
                 {"screw.pitch_mm", "screw.flight_width_mm"});
-  if (spec.screw.conical_root) {
-    const double tip = screw_tip_diameter(spec) * 1e3;
-    check.require(check("screw.root_diameter_filling_mm") < tip - 1.0,
-                  "screw.root_diameter_filling_mm",
-                  fmt::format("must be < {} mm (flight tip diameter minus 1 mm)", format_number(tip - 1.0)),
-                  {"barrel.d_mm", "screw.clearance_mm"});
-    check.require(check("screw.length_mm") > cone_end_mm, "screw.length_mm",
-                  fmt::format("must be > {} mm (the end of the cone) when screw.conical_root = true",
-                              format_number(cone_end_mm)));
-  }
   return issues;
 }
 

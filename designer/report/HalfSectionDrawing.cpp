@@ -58,14 +58,7 @@ std::string half_section_svg(const params::FeedZoneSpec& spec, const std::string
   const double r_root = params::screw_root_diameter(spec) / 2, r_tip = params::screw_tip_diameter(spec) / 2;
   std::vector<std::pair<double, double>> root;
   root.push_back({X(0), Y(0)});
-  if (s.conical_root) {
-    const double r_rf = s.root_diameter_filling / 2;
-    root.push_back({X(0), Y(r_rf)});
-    root.push_back({X(std::min(z_fill, s.length)), Y(r_rf)});
-    root.push_back({X(std::min(z_cone, s.length)), Y(r_root)});
-  } else {
-    root.push_back({X(0), Y(r_root)});
-  }
+  root.push_back({X(0), Y(r_root)});
   root.push_back({X(s.length), Y(r_root)});
   root.push_back({X(s.length), Y(0)});
   svg.polyline(root, kScrew, true);
@@ -76,12 +69,7 @@ std::string half_section_svg(const params::FeedZoneSpec& spec, const std::string
       const double z = z0 + s.pitch * (0.25 + k + double(j) / s.flights);
       if (z > z1) break;
       if (z < z0) continue;
-      double base = r_root;
-      if (s.conical_root) {
-        const double r_rf = s.root_diameter_filling / 2;
-        base = z < z_fill ? r_rf : z < z_cone ? r_rf + (r_root - r_rf) * (z - z_fill) / (z_cone - z_fill) : r_root;
-      }
-      svg.rect(X(z), Y(r_tip), s.flight_width * scale, (r_tip - base) * scale + 0.5, kScrew);
+      svg.rect(X(z), Y(r_tip), s.flight_width * scale, (r_tip - r_root) * scale + 0.5, kScrew);
     }
   }
 
@@ -133,8 +121,13 @@ std::string half_section_svg(const params::FeedZoneSpec& spec, const std::string
     svg.polyline({{X(z) - 3, Y(radius) + 7}, {X(z), Y(radius)}, {X(z) + 3, Y(radius) + 7}}, "fill:#0b6e4f", true);
     svg.text(X(z) + 4, (axis_y + Y(radius)) / 2, label, "font-size:11px;fill:#0b6e4f", "start", -90);
   };
-  vertical(z_h0 / 2, r_fill, fmt::format("D_Z,max {}", mm(b.d_z_max)));
-  vertical((z_cone + length) / 2, r, fmt::format("D {}", mm(b.d)));
+  // Place the arrows between flights so that their labels stay readable.
+  const auto between_flights = [&](double near) {
+    const double k = std::round((near - z0) / s.pitch - 0.75);
+    return z0 + s.pitch * (0.75 + k);
+  };
+  vertical(between_flights(std::max(z_h1, 0.5 * z_fill)), r_fill, fmt::format("D_Z,max {}", mm(b.d_z_max)));
+  vertical(between_flights(0.5 * (z_cone + length)), r, fmt::format("D {}", mm(b.d)));
   const auto horizontal = [&](double za, double zb, int row, const std::string& label) {
     const double y = axis_y + 22 + 22 * row;
     svg.line(X(za), y, X(zb), y, kThin);
@@ -149,9 +142,8 @@ std::string half_section_svg(const params::FeedZoneSpec& spec, const std::string
   const double z_pitch = z0 + s.pitch * 1.25;
   if (z_pitch + s.pitch < z1) horizontal(z_pitch, z_pitch + s.pitch, 2, fmt::format("pitch {}", mm(s.pitch)));
   svg.text(X(length) - 4, axis_y + 88,
-           fmt::format("screw: {} flight(s), root {} mm{}, tip {} mm (clearance {} mm), land {} mm", s.flights,
-                       mm(2 * r_root), s.conical_root ? fmt::format(" ({} under the filling zone)", mm(s.root_diameter_filling)) : "",
-                       mm(2 * r_tip), mm(s.clearance), mm(s.flight_width)),
+           fmt::format("screw: {} flight(s), root {} mm, tip {} mm (clearance {} mm), land {} mm", s.flights,
+                       mm(2 * r_root), mm(2 * r_tip), mm(s.clearance), mm(s.flight_width)),
            kSmall, "end");
   if (z_cone > z_fill) {
     svg.text(X(z_fill) + 6, Y(r_fill) + 16,
