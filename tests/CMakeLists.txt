@@ -1,1 +1,24 @@
-# placeholder until the test suite lands
+# Test suite (CTest). Everything here is fast; run with `ctest --preset release`.
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+# Unit tests: params, closed forms, mesh checks and files, workers.
+add_executable(designer_unit_tests
+  unit/ParamsTest.cpp unit/RangeTest.cpp unit/ClosedFormTest.cpp unit/MeshTest.cpp unit/WorkersTest.cpp)
+target_link_libraries(designer_unit_tests PRIVATE designer::params designer::geometry designer::mesh
+                                                  designer::core GTest::gtest_main)
+target_compile_definitions(designer_unit_tests PRIVATE DESIGNER_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+gtest_discover_tests(designer_unit_tests TEST_PREFIX "unit.")
+
+# Mesh-property tests: real gmsh/OCC geometry, real CGAL checks, seeded random designs.
+add_executable(designer_geometry_tests mesh/GeometryPropertyTest.cpp)
+target_link_libraries(designer_geometry_tests PRIVATE designer::params designer::geometry designer::mesh
+                                                      GTest::gtest_main)
+gtest_discover_tests(designer_geometry_tests TEST_PREFIX "geometry." DISCOVERY_TIMEOUT 60)
+
+# CLI tests: the real executable, exit codes, messages, files.
+add_test(NAME cli COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/cli_test.sh $<TARGET_FILE:designer>
+                          ${PROJECT_SOURCE_DIR})
+
+# Style: clang-format must leave every source unchanged.
+add_test(NAME format COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/check_format.sh ${PROJECT_SOURCE_DIR})

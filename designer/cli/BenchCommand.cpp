@@ -5,13 +5,13 @@
 #include <fmt/format.h>
 #include <sys/resource.h>
 
+#include <unistd.h>
 #include <algorithm>
 #include <chrono>
 #include <filesystem>
 #include <memory>
 #include <numbers>
 #include <thread>
-#include <unistd.h>
 
 #include "Commands.hpp"
 #include "designer/geometry/FeedZoneExport.hpp"
@@ -53,8 +53,9 @@ Runner add_bench_command(CLI::App& app) {
   auto* bench = app.add_subcommand("bench", "benchmarks that print speed and memory figures");
   bench->require_subcommand(1);
   auto* geometry_bench = bench->add_subcommand(
-      "geometry", "build and export the default feed zone (STEP + STL at 7 mm + all checks) and the largest one; "
-                  "target for the default: <= 3 s and <= 500 MB");
+      "geometry",
+      "build and export the default feed zone (STEP + STL at 7 mm + all checks) and the largest one; "
+      "target for the default: <= 3 s and <= 500 MB");
   geometry_bench->add_option("--repeat", args->repeat, "runs per feed zone (the median is reported)")
       ->check(CLI::Range(1, 20))
       ->capture_default_str();
@@ -76,10 +77,9 @@ Runner add_bench_command(CLI::App& app) {
       long peak = 0;
       for (const auto& s : samples) peak = std::max(peak, s.peak_kib);
       const double median = samples[samples.size() / 2].wall_s;
-      const std::string target =
-          largest ? "(no target)"
-                  : fmt::format("{} <= 3 s, {} <= 500 MB", median <= 3.0 ? "met" : "MISSED",
-                                double(peak) / 1024.0 <= 500 ? "met" : "MISSED");
+      const std::string target = largest ? "(no target)"
+                                         : fmt::format("{} <= 3 s, {} <= 500 MB", median <= 3.0 ? "met" : "MISSED",
+                                                       double(peak) / 1024.0 <= 500 ? "met" : "MISSED");
       fmt::print("{:<22} {:>9.2f} {:>7.2f} {:>7.2f} {:>14.0f} {:>10}  {}\n",
                  largest ? "D_Z,max 65, phi_Z 5" : "default (50 mm, 10 deg)", median, samples.front().wall_s,
                  samples.back().wall_s, double(peak) / 1024.0, samples.front().triangles, target);

@@ -40,8 +40,9 @@ geometry::ExportOptions parse_formats(const std::string& list, std::vector<core:
     } else if (auto format = mesh::parse_mesh_format(name)) {
       options.mesh_formats.push_back(*format);
     } else {
-      issues.push_back({"--format", fmt::format("= {}: unknown format '{}' (allowed: step, stl, obj, ply, gltf, glb, 3mf)",
-                                                list, name)});
+      issues.push_back(
+          {"--format",
+           fmt::format("= {}: unknown format '{}' (allowed: step, stl, obj, ply, gltf, glb, 3mf)", list, name)});
     }
     if (comma == std::string::npos) break;
     start = comma + 1;
@@ -50,8 +51,8 @@ geometry::ExportOptions parse_formats(const std::string& list, std::vector<core:
 }
 
 void print_summary(const geometry::ExportResult& result) {
-  fmt::print("  {:<14} {:<8} {:>9} {:>16} {:>9} {:>22}  {}\n", "mesh", "kind", "triangles", "edges mm",
-             "min angle", "volume vs CAD", "checks");
+  fmt::print("  {:<14} {:<8} {:>9} {:>16} {:>9} {:>22}  {}\n", "mesh", "kind", "triangles", "edges mm", "min angle",
+             "volume vs CAD", "checks");
   for (const auto& m : result.meshes) {
     std::string volume = "-";
     for (const auto& c : m.checks) {
@@ -77,11 +78,13 @@ void print_summary(const geometry::ExportResult& result) {
 
 Runner add_export_command(CLI::App& app) {
   auto args = std::make_shared<ExportArgs>();
-  auto* command = app.add_subcommand("export", "write CAD solids (STEP), DEM meshes (STL, ...), the mesh report and "
-                                               "the half-section drawing of a feed zone");
+  auto* command = app.add_subcommand("export",
+                                     "write CAD solids (STEP), DEM meshes (STL, ...), the mesh report and "
+                                     "the half-section drawing of a feed zone");
   args->study.add_to(*command);
-  command->add_option("--out", args->out, "results folder (default: results/<study name>/geometry); replaced "
-                                          "atomically when the export succeeds");
+  command->add_option("--out", args->out,
+                      "results folder (default: results/<study name>/geometry); replaced "
+                      "atomically when the export succeeds");
   command->add_option("--format", args->formats, "comma-separated: step, stl, obj, ply, gltf, glb, 3mf")
       ->capture_default_str();
   command->add_option("--op-timeout", args->operation_limit_s, "time limit of each CAD operation, s")

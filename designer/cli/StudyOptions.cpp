@@ -5,8 +5,9 @@
 namespace designer::cli {
 
 void StudyOptions::add_to(CLI::App& command) {
-  command.add_option("--study", study_file, "study file (TOML); default: the built-in default study, "
-                                            "identical to sweeps/default.toml");
+  command.add_option("--study", study_file,
+                     "study file (TOML); default: the built-in default study, "
+                     "identical to sweeps/default.toml");
   command.add_option("--dz-max", d_z_max_mm, "override barrel.d_z_max_mm: filling-zone diameter, mm");
   command.add_option("--phi", phi_deg, "override barrel.phi_z_deg: cone half-angle, degrees");
   command.add_option("--grooves", grooves, "override barrel.grooves.count (0 = smooth)");
@@ -37,7 +38,8 @@ params::Study StudyOptions::load(std::vector<core::Issue>& issues) const {
       issues.push_back({"--set", "= " + assignment + ": expected key=value"});
       continue;
     }
-    params::set_parameter(study, assignment.substr(0, equals), assignment.substr(equals + 1), "--set " + assignment.substr(0, equals), issues);
+    params::set_parameter(study, assignment.substr(0, equals), assignment.substr(equals + 1),
+                          "--set " + assignment.substr(0, equals), issues);
   }
   return study;
 }

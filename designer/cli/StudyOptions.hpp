@@ -13,12 +13,12 @@
 namespace designer::cli {
 
 struct StudyOptions {
-  std::string study_file;            ///< empty: the built-in defaults (= sweeps/default.toml)
-  std::optional<double> d_z_max_mm;  ///< --dz-max
-  std::optional<double> phi_deg;     ///< --phi
-  std::optional<int> grooves;        ///< --grooves
-  std::optional<double> mesh_size_mm;///< --mesh-size
-  std::vector<std::string> set;      ///< --set key=value
+  std::string study_file;              ///< empty: the built-in defaults (= sweeps/default.toml)
+  std::optional<double> d_z_max_mm;    ///< --dz-max
+  std::optional<double> phi_deg;       ///< --phi
+  std::optional<int> grooves;          ///< --grooves
+  std::optional<double> mesh_size_mm;  ///< --mesh-size
+  std::vector<std::string> set;        ///< --set key=value
 
   void add_to(CLI::App& command);
 

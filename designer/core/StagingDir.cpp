@@ -11,8 +11,7 @@ StagingDir::StagingDir(fs::path destination) : destination_(fs::absolute(std::mo
   destination_ = destination_.lexically_normal();
   if (destination_.filename().empty()) destination_ = destination_.parent_path();
   fs::create_directories(destination_.parent_path());
-  staging_ = destination_.parent_path() /
-             fmt::format(".{}.partial-{}", destination_.filename().string(), ::getpid());
+  staging_ = destination_.parent_path() / fmt::format(".{}.partial-{}", destination_.filename().string(), ::getpid());
   fs::remove_all(staging_);
   fs::create_directories(staging_);
 }
@@ -24,8 +23,8 @@ StagingDir::~StagingDir() {
 }
 
 void StagingDir::commit() {
-  const fs::path old = destination_.parent_path() /
-                       fmt::format(".{}.old-{}", destination_.filename().string(), ::getpid());
+  const fs::path old =
+      destination_.parent_path() / fmt::format(".{}.old-{}", destination_.filename().string(), ::getpid());
   const bool had_old = fs::exists(destination_);
   if (had_old) fs::rename(destination_, old);
   fs::rename(staging_, destination_);

@@ -2,12 +2,12 @@
 
 #include <fmt/format.h>
 
+#include <unistd.h>
 #include <cerrno>
 #include <cstring>
 #include <fstream>
 #include <sstream>
 #include <stdexcept>
-#include <unistd.h>
 
 #include "designer/core/Error.hpp"
 
@@ -19,13 +19,11 @@ std::string format_number(double value) {
 }
 
 void write_file_atomic(const std::filesystem::path& path, std::string_view content) {
-  const auto temporary =
-      path.parent_path() / fmt::format(".{}.tmp-{}", path.filename().string(), ::getpid());
+  const auto temporary = path.parent_path() / fmt::format(".{}.tmp-{}", path.filename().string(), ::getpid());
   {
     std::ofstream out(temporary, std::ios::binary | std::ios::trunc);
     if (!out) {
-      throw std::runtime_error(
-          fmt::format("cannot write {}: {}", temporary.string(), std::strerror(errno)));
+      throw std::runtime_error(fmt::format("cannot write {}: {}", temporary.string(), std::strerror(errno)));
     }
     out.write(content.data(), static_cast<std::streamsize>(content.size()));
     out.flush();
@@ -41,8 +39,7 @@ std::string read_text_file(const std::filesystem::path& path, std::string_view w
   }
   std::ifstream in(path, std::ios::binary);
   if (!in) {
-    throw InputError(std::string(what),
-                     fmt::format("= {}: cannot be read ({})", path.string(), std::strerror(errno)));
+    throw InputError(std::string(what), fmt::format("= {}: cannot be read ({})", path.string(), std::strerror(errno)));
   }
   std::ostringstream text;
   text << in.rdbuf();

@@ -16,7 +16,6 @@ namespace designer::core {
 void write_file_atomic(const std::filesystem::path& path, std::string_view content);
 
 /// Whole file as text; throws InputError naming the path if it is missing or unreadable.
-[[nodiscard]] std::string read_text_file(const std::filesystem::path& path,
-                                         std::string_view what);
+[[nodiscard]] std::string read_text_file(const std::filesystem::path& path, std::string_view what);
 
 }  // namespace designer::core

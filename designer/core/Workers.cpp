@@ -1,7 +1,7 @@
 #include "designer/core/Workers.hpp"
 
-#include <fmt/format.h>
 #include <fcntl.h>
+#include <fmt/format.h>
 #include <poll.h>
 #include <signal.h>
 #include <sys/resource.h>
@@ -67,9 +67,8 @@ void handle_line(Child& child, const std::string& line) {
     const auto space = line.find(' ', 2);
     child.operation_limit_s = std::stod(line.substr(2, space - 2));
     child.operation = line.substr(space + 1);
-    child.operation_deadline =
-        Clock::now() + std::chrono::duration_cast<Clock::duration>(
-                           std::chrono::duration<double>(child.operation_limit_s));
+    child.operation_deadline = Clock::now() + std::chrono::duration_cast<Clock::duration>(
+                                                  std::chrono::duration<double>(child.operation_limit_s));
   } else if (line == "E") {
     if (kTrace && child.operation) {
       std::fprintf(stderr, "[trace] %s: %s %.3f s (at %.3f s)\n", child.name.c_str(), child.operation->c_str(),
@@ -139,15 +138,15 @@ void OperationLog::begin(std::string_view operation, double limit_s) const {
   write_line(fd_, fmt::format("B {} {}", limit_s, operation));
 }
 
-void OperationLog::end() const { write_line(fd_, "E"); }
+void OperationLog::end() const {
+  write_line(fd_, "E");
+}
 
-std::vector<WorkerResult> run_workers(std::vector<WorkerTask> tasks,
-                                      std::chrono::duration<double> total_limit) {
+std::vector<WorkerResult> run_workers(std::vector<WorkerTask> tasks, std::chrono::duration<double> total_limit) {
   std::vector<Child> children;
   children.reserve(tasks.size());
   const auto start = Clock::now();
-  const auto total_deadline =
-      start + std::chrono::duration_cast<Clock::duration>(total_limit);
+  const auto total_deadline = start + std::chrono::duration_cast<Clock::duration>(total_limit);
 
   for (const auto& task : tasks) {
     int fds[2];
@@ -186,10 +185,8 @@ std::vector<WorkerResult> run_workers(std::vector<WorkerTask> tasks,
       if (child.operation) next_deadline = std::min(next_deadline, child.operation_deadline);
     }
     if (polls.empty()) break;
-    const auto wait = std::chrono::duration_cast<std::chrono::milliseconds>(next_deadline -
-                                                                           Clock::now());
-    const int ready = ::poll(polls.data(), polls.size(),
-                             static_cast<int>(std::max<long>(0, wait.count()) + 1));
+    const auto wait = std::chrono::duration_cast<std::chrono::milliseconds>(next_deadline - Clock::now());
+    const int ready = ::poll(polls.data(), polls.size(), static_cast<int>(std::max<long>(0, wait.count()) + 1));
     if (ready < 0 && errno != EINTR) {
       kill_all(children);
       throw DesignError(fmt::format("waiting for workers failed: {}", std::strerror(errno)));
@@ -200,17 +197,15 @@ std::vector<WorkerResult> run_workers(std::vector<WorkerTask> tasks,
     const auto now = Clock::now();
     for (auto& child : children) {
       if (child.fd >= 0 && child.operation && now > child.operation_deadline) {
-        const std::string what = fmt::format(
-            "{}: operation '{}' did not finish within its time limit of {} s (killed)",
-            child.name, *child.operation, child.operation_limit_s);
+        const std::string what = fmt::format("{}: operation '{}' did not finish within its time limit of {} s (killed)",
+                                             child.name, *child.operation, child.operation_limit_s);
         kill_all(children);
         throw DesignError(what);
       }
     }
     if (now > total_deadline) {
       kill_all(children);
-      throw DesignError(fmt::format("workers did not finish within {} s (killed)",
-                                    total_limit.count()));
+      throw DesignError(fmt::format("workers did not finish within {} s (killed)", total_limit.count()));
     }
   }
 
@@ -223,8 +218,7 @@ std::vector<WorkerResult> run_workers(std::vector<WorkerTask> tasks,
     }
     std::string failure = child.failure;
     if (failure.empty() && WIFSIGNALED(child.status)) {
-      failure = fmt::format("crashed with signal {} ({}){}", WTERMSIG(child.status),
-                            strsignal(WTERMSIG(child.status)),
+      failure = fmt::format("crashed with signal {} ({}){}", WTERMSIG(child.status), strsignal(WTERMSIG(child.status)),
                             child.operation ? " in operation '" + *child.operation + "'" : "");
     } else if (failure.empty() && WEXITSTATUS(child.status) != 0) {
       failure = fmt::format("exited with code {}", WEXITSTATUS(child.status));

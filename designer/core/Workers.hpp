@@ -55,7 +55,6 @@ struct WorkerResult {
 /// DesignError with the worker's message if one fails, crashes, or overruns the limit of
 /// the operation it is in (all other workers are then killed). `total_limit` bounds the
 /// time between operations too.
-std::vector<WorkerResult> run_workers(std::vector<WorkerTask> tasks,
-                                      std::chrono::duration<double> total_limit);
+std::vector<WorkerResult> run_workers(std::vector<WorkerTask> tasks, std::chrono::duration<double> total_limit);
 
 }  // namespace designer::core

@@ -41,8 +41,7 @@ double bore_volume(const params::FeedZoneSpec& spec) {
   const double l_cone = params::cone_length(barrel);
   const double l_nominal = barrel.length - barrel.filling_length - l_cone;
   double volume = pi * r_fill * r_fill * barrel.filling_length +
-                  pi * l_cone * (r_fill * r_fill + r_fill * r + r * r) / 3 +
-                  pi * r * r * l_nominal;
+                  pi * l_cone * (r_fill * r_fill + r_fill * r + r * r) / 3 + pi * r * r * l_nominal;
 
   const auto& grooves = barrel.grooves;
   if (grooves.count > 0) {

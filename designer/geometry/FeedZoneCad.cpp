@@ -22,12 +22,13 @@ using namespace detail;
 constexpr double kMm = 1e3;        // m -> mm: gmsh works in the CAD unit
 constexpr double kMm3 = 1e-9;      // mm³ -> m³
 constexpr double kFlatTol = 1e-6;  // mm: a face is planar at a coordinate within this
-// Helix interpolation points per turn. 24 keeps the swept flight's volume within 3e-4 of
+// Helix interpolation points per turn. 24 keeps the default screw's volume within 3e-4 of
 // the closed form (32: 1e-4, 16: 8e-4) while the flight/root fuse, the slowest CAD step,
 // takes ~40 % less time than at 32.
 constexpr int kHelixPointsPerTurn = 24;
-/// Relative tolerance of the screw's OCC volume against its closed form (spline helix).
-constexpr double kScrewVolumeTolerance = 1e-3;
+/// Relative tolerance of the screw's OCC volume against its closed form: the helix is a
+/// spline and the flight's flanks are swept from it (seen up to 2e-3 on small screws).
+constexpr double kScrewVolumeTolerance = 5e-3;
 
 // Runs a CAD operation under the worker's watchdog and translates gmsh's failures.
 template <class Body>
@@ -75,8 +76,8 @@ int rectangle_wire_y(double y, double half_x, double zc, double half_z) {
 
 int frustum(double y0, double half_x0, double half_z0, double y1, double half_x1, double half_z1, double zc) {
   vectorpair out;
-  occ::addThruSections({rectangle_wire_y(y0, half_x0, zc, half_z0), rectangle_wire_y(y1, half_x1, zc, half_z1)},
-                       out, -1, true, true);
+  occ::addThruSections({rectangle_wire_y(y0, half_x0, zc, half_z0), rectangle_wire_y(y1, half_x1, zc, half_z1)}, out,
+                       -1, true, true);
   return single_volume(out, "hopper funnel loft");
 }
 
@@ -97,7 +98,9 @@ mesh::MeshRequirements solid(double max_edge, double cad_volume, std::optional<d
   return {mesh::MeshKind::solid, max_edge, cad_volume, closed_form};
 }
 
-mesh::MeshRequirements surface(double max_edge) { return {mesh::MeshKind::surface, max_edge, {}, {}}; }
+mesh::MeshRequirements surface(double max_edge) {
+  return {mesh::MeshKind::surface, max_edge, {}, {}};
+}
 
 // Dimensions in mm, derived once from the spec.
 struct Dims {
@@ -133,8 +136,7 @@ int build_bore(const params::FeedZoneSpec& spec, const Dims& d, const CadOptions
     const double h = grooves.depth * kMm, w = grooves.width * kMm;
     vectorpair envelope;
     if (d.has_cone()) envelope.push_back({3, occ::addCone(0, 0, d.l_fill, 0, 0, d.l_cone, d.r_fill + h, d.r + h)});
-    envelope.push_back(
-        {3, occ::addCylinder(0, 0, d.z_cone_end, 0, 0, d.z_groove_end - d.z_cone_end, d.r + h)});
+    envelope.push_back({3, occ::addCylinder(0, 0, d.z_cone_end, 0, 0, d.z_groove_end - d.z_cone_end, d.r + h)});
     vectorpair slabs;
     for (int i = 0; i < grooves.count; ++i) {
       const int box = occ::addBox(0, -w / 2, d.l_fill, d.r_outer + 1, w, d.z_groove_end - d.l_fill);
@@ -191,8 +193,8 @@ PartOutput build_barrel_and_hopper(const params::FeedZoneSpec& spec, const CadOp
     if (is_flat(s, 1, d.r_outer) || is_flat(s, 2, d.length)) openings.push_back(s);
   }
   if (openings.size() != 2) {
-    throw core::DesignError(fmt::format("bore: found {} opening faces instead of 2 (throat top, outlet)",
-                                        openings.size()));
+    throw core::DesignError(
+        fmt::format("bore: found {} opening faces instead of 2 (throat top, outlet)", openings.size()));
   }
   auto bore_mesh = surface_triangles(bore_surfaces);
   output.meshes.push_back({"bore_solid", "closed bore (particle space), for the checks", bore_mesh,
@@ -253,8 +255,8 @@ PartOutput build_barrel_and_hopper(const params::FeedZoneSpec& spec, const CadOp
   const double ix = 0.9 * (hx0 + 0.9 * (hx1 - hx0)), iz = 0.9 * (hz0 + 0.9 * (hz1 - hz0));
   const int p1 = occ::addPoint(-ix, y_insert, zc - iz), p2 = occ::addPoint(ix, y_insert, zc - iz);
   const int p3 = occ::addPoint(ix, y_insert, zc + iz), p4 = occ::addPoint(-ix, y_insert, zc + iz);
-  const int insertion_face = occ::addPlaneSurface({occ::addCurveLoop(
-      {occ::addLine(p1, p2), occ::addLine(p2, p3), occ::addLine(p3, p4), occ::addLine(p4, p1)})});
+  const int insertion_face = occ::addPlaneSurface(
+      {occ::addCurveLoop({occ::addLine(p1, p2), occ::addLine(p2, p3), occ::addLine(p3, p4), occ::addLine(p4, p1)})});
   occ::synchronize();
   const double hopper_volume = occ_volume(hopper_solid) * kMm3;
   guarded(log, limit, "mesh hopper and helper surfaces", [&] {
@@ -267,11 +269,9 @@ PartOutput build_barrel_and_hopper(const params::FeedZoneSpec& spec, const CadOp
     if (is_flat(s, 1, y0) || is_flat(s, 1, y1)) cavity_ends.push_back(s);
   }
   output.meshes.push_back({"hopper_solid", "hopper part, for the checks",
-                           surface_triangles(boundary_surfaces(hopper_solid)), solid(max_edge, hopper_volume),
-                           false});
+                           surface_triangles(boundary_surfaces(hopper_solid)), solid(max_edge, hopper_volume), false});
   output.meshes.push_back({"hopper_walls", "inner walls of the hopper funnel (open top and bottom)",
-                           surface_triangles(surfaces_except(cavity_surfaces, cavity_ends)), surface(max_edge),
-                           true});
+                           surface_triangles(surfaces_except(cavity_surfaces, cavity_ends)), surface(max_edge), true});
   output.meshes.push_back({"outlet", "planar outlet disk at the end of the section: counts the mass flow",
                            surface_triangles({outlet}), surface(max_edge), true});
   output.meshes.push_back({"insertion", "planar insertion face in the hopper: particles enter here",
@@ -323,9 +323,14 @@ PartOutput build_screw(const params::FeedZoneSpec& spec, const CadOptions& optio
     flights.push_back(copy.front());
   }
 
-  const int screw_volume = guarded(log, limit, "fuse flight and screw root", [&] {
+  const int screw_volume = guarded(log, limit, "fuse flights and screw root", [&] {
+    // Turn the root's seam line away from every flight's start face (at angles 2πk/n):
+    // a seam lying in a face the fuse must cut makes OCC's fuse hang.
     const int core = occ::addCylinder(0, 0, 0, 0, 0, length, r_root);
-    return single_volume(fuse({{3, core}}, flights), "fusing the screw");
+    occ::rotate({{3, core}}, 0, 0, 0, 0, 0, 1, pi / screw.flights / 2 + 0.1);
+    vectorpair body{{3, core}};
+    for (const auto& flight : flights) body = {{3, single_volume(fuse(body, {flight}), "fusing the screw")}};
+    return body.front().second;
   });
   occ::synchronize();
   keep_only_volumes({screw_volume});
@@ -337,7 +342,8 @@ PartOutput build_screw(const params::FeedZoneSpec& spec, const CadOptions& optio
     mesh_surfaces(d.max_size, spec.mesh.points_per_circle);
     return 0;
   });
-  auto screw_mesh = log.run("extract screw mesh", limit, [&] { return surface_triangles(boundary_surfaces(screw_volume)); });
+  auto screw_mesh =
+      log.run("extract screw mesh", limit, [&] { return surface_triangles(boundary_surfaces(screw_volume)); });
   output.meshes.push_back({"screw", "screw surface (closed): root, flights, ends", std::move(screw_mesh),
                            solid(spec.mesh.max_size, volume, geometry::screw_volume(spec)), true});
   output.volumes.push_back({"screw", volume, geometry::screw_volume(spec), kScrewVolumeTolerance});

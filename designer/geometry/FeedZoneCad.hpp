@@ -22,7 +22,7 @@ struct GeneratedMesh {
   std::string description;  ///< one line for the report
   mesh::TriangleMesh mesh;
   mesh::MeshRequirements requirements;
-  bool exported = true;     ///< false: a closed solid mesh used only for the checks
+  bool exported = true;  ///< false: a closed solid mesh used only for the checks
 };
 
 /// OCC volumes of solids made of primitives agree with the closed forms to ~1e-9
@@ -32,8 +32,8 @@ inline constexpr double kCadVolumeTolerance = 1e-6;
 /// Volume of a CAD solid from OCC mass properties, and its closed form where we have one.
 struct CadVolume {
   std::string part;
-  double occ = 0;                      ///< m³
-  std::optional<double> closed_form;   ///< m³
+  double occ = 0;                          ///< m³
+  std::optional<double> closed_form;       ///< m³
   double tolerance = kCadVolumeTolerance;  ///< allowed relative deviation
 };
 
@@ -43,8 +43,8 @@ struct PartOutput {
 };
 
 struct CadOptions {
-  std::filesystem::path step_dir;   ///< where <part>.step go; empty = no STEP
-  double operation_limit_s = 60;    ///< time limit of each OCC operation
+  std::filesystem::path step_dir;  ///< where <part>.step go; empty = no STEP
+  double operation_limit_s = 60;   ///< time limit of each OCC operation
 };
 
 /// Barrel part (STEP), hopper (STEP), the bore surface, hopper walls, outlet and insertion

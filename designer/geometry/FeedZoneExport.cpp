@@ -14,7 +14,9 @@ namespace {
 namespace fs = std::filesystem;
 using nlohmann::json;
 
-json point_mm(const mesh::Point& p) { return json::array({p[0] * 1e3, p[1] * 1e3, p[2] * 1e3}); }
+json point_mm(const mesh::Point& p) {
+  return json::array({p[0] * 1e3, p[1] * 1e3, p[2] * 1e3});
+}
 
 json to_json(const mesh::MeshReport& r, const std::string& description, const std::string& file) {
   json checks = json::array();
@@ -111,12 +113,12 @@ ExportResult export_feed_zone(const params::FeedZoneSpec& spec, const ExportOpti
   CadOptions cad{options.step ? dir / "cad" : fs::path(), options.operation_limit_s};
 
   std::vector<core::WorkerTask> tasks{
-      {"barrel", [&](const core::OperationLog& log) {
+      {"barrel",
+       [&](const core::OperationLog& log) {
          finish_part(build_barrel_and_hopper(spec, cad, log), options, dir, "barrel", log);
        }},
-      {"screw", [&](const core::OperationLog& log) {
-         finish_part(build_screw(spec, cad, log), options, dir, "screw", log);
-       }},
+      {"screw",
+       [&](const core::OperationLog& log) { finish_part(build_screw(spec, cad, log), options, dir, "screw", log); }},
   };
   ExportResult result;
   result.workers = core::run_workers(std::move(tasks), std::chrono::duration<double>(options.total_limit_s));
@@ -129,7 +131,8 @@ ExportResult export_feed_zone(const params::FeedZoneSpec& spec, const ExportOpti
                  {"meshes", json::array()},
                  {"cad", json::array()}};
   for (const char* worker : {"barrel", "screw"}) {
-    const json fragment = json::parse(core::read_text_file(dir / ".work" / (std::string(worker) + ".json"), "worker report"));
+    const json fragment =
+        json::parse(core::read_text_file(dir / ".work" / (std::string(worker) + ".json"), "worker report"));
     for (const auto& m : fragment.at("meshes")) {
       report["meshes"].push_back(m);
       result.meshes.push_back(report_from_json(m));
@@ -137,7 +140,10 @@ ExportResult export_feed_zone(const params::FeedZoneSpec& spec, const ExportOpti
     for (const auto& v : fragment.at("cad")) {
       report["cad"].push_back(v);
       CadVolume volume{v.at("part"), v.at("occ_volume_mm3").get<double>() * 1e-9, std::nullopt};
-      if (v.contains("closed_form_volume_mm3")) volume.closed_form = v.at("closed_form_volume_mm3").get<double>() * 1e-9;
+      if (v.contains("closed_form_volume_mm3")) {
+        volume.closed_form = v.at("closed_form_volume_mm3").get<double>() * 1e-9;
+        volume.tolerance = v.at("tolerance");
+      }
       result.volumes.push_back(volume);
     }
   }

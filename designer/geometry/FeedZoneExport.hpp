@@ -14,10 +14,10 @@
 namespace designer::geometry {
 
 struct ExportOptions {
-  bool step = true;                                             ///< write cad/<part>.step
+  bool step = true;                                                   ///< write cad/<part>.step
   std::vector<mesh::MeshFormat> mesh_formats{mesh::MeshFormat::stl};  ///< meshes/<name>.<ext>
-  double operation_limit_s = 60;   ///< per OCC operation
-  double total_limit_s = 900;      ///< per worker, all operations together
+  double operation_limit_s = 60;                                      ///< per OCC operation
+  double total_limit_s = 900;                                         ///< per worker, all operations together
 };
 
 struct ExportResult {

@@ -26,7 +26,9 @@ GmshSession::GmshSession() {
   gmsh::option::setNumber("General.NumThreads", 1);
 }
 
-GmshSession::~GmshSession() { gmsh::finalize(); }
+GmshSession::~GmshSession() {
+  gmsh::finalize();
+}
 
 void new_model(const std::string& name) {
   gmsh::model::add(name);
@@ -97,8 +99,7 @@ mesh::TriangleMesh surface_triangles(const std::vector<int>& surfaces) {
   mesh::TriangleMesh result;
   std::unordered_map<std::size_t, std::uint32_t> vertex_of_node;
   const auto vertex = [&](std::size_t node) {
-    const auto [it, inserted] =
-        vertex_of_node.try_emplace(node, static_cast<std::uint32_t>(result.vertices.size()));
+    const auto [it, inserted] = vertex_of_node.try_emplace(node, static_cast<std::uint32_t>(result.vertices.size()));
     if (inserted) {
       const std::size_t i = node_position.at(node);
       result.vertices.push_back(
@@ -128,8 +129,7 @@ void write_step(const std::filesystem::path& path, const std::string& part_name)
     const auto name_end = text.find("','", start + key.size());
     const auto stamp_end = name_end == std::string::npos ? name_end : text.find('\'', name_end + 3);
     if (stamp_end != std::string::npos) {
-      text.replace(start, stamp_end + 1 - start,
-                   fmt::format("FILE_NAME('{}','2000-01-01T00:00:00'", part_name));
+      text.replace(start, stamp_end + 1 - start, fmt::format("FILE_NAME('{}','2000-01-01T00:00:00'", part_name));
     }
   }
   core::write_file_atomic(path, text);

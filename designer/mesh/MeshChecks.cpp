@@ -142,8 +142,7 @@ bool orient(TriangleMesh& mesh, MeshKind kind) {
   return true;
 }
 
-MeshReport check(const TriangleMesh& mesh, const std::string& name,
-                 const MeshRequirements& requirements) {
+MeshReport check(const TriangleMesh& mesh, const std::string& name, const MeshRequirements& requirements) {
   MeshReport report;
   report.name = name;
   report.kind = requirements.kind;
@@ -200,8 +199,7 @@ MeshReport check(const TriangleMesh& mesh, const std::string& name,
       fmt::format("{} edges traversed twice in one direction", edges.misoriented));
   if (requirements.max_edge > 0) {
     add("element_size", report.max_edge <= requirements.max_edge * (1 + 1e-9),
-        fmt::format("longest edge {:.3f} mm, bound {:.3f} mm", report.max_edge * 1e3,
-                    requirements.max_edge * 1e3));
+        fmt::format("longest edge {:.3f} mm, bound {:.3f} mm", report.max_edge * 1e3, requirements.max_edge * 1e3));
   }
 
   // CGAL needs a combinatorial manifold for the halfedge structure.
@@ -229,8 +227,8 @@ MeshReport check(const TriangleMesh& mesh, const std::string& name,
       if (!reference) return;
       const double deviation = (*report.volume - *reference) / *reference;
       add(std::move(check_name), std::abs(deviation) <= kVolumeTolerance,
-          fmt::format("mesh {:.6g} mm3 vs {:.6g} mm3 ({:+.3f} %, limit {} %)", *report.volume * 1e9,
-                      *reference * 1e9, 100 * deviation, 100 * kVolumeTolerance));
+          fmt::format("mesh {:.6g} mm3 vs {:.6g} mm3 ({:+.3f} %, limit {} %)", *report.volume * 1e9, *reference * 1e9,
+                      100 * deviation, 100 * kVolumeTolerance));
     };
     compare("volume_vs_cad", requirements.cad_volume);
     compare("volume_vs_closed_form", requirements.closed_form_volume);

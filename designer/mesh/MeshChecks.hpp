@@ -30,7 +30,7 @@ struct MeshRequirements {
 };
 
 struct CheckResult {
-  std::string name;    ///< "closed", "self_intersections", ...
+  std::string name;  ///< "closed", "self_intersections", ...
   bool passed = false;
   std::string detail;  ///< what was measured
 };
@@ -42,9 +42,9 @@ struct MeshReport {
   size_t vertices = 0;
   double min_edge = 0, max_edge = 0;  ///< m
   double min_angle_deg = 0;
-  double area = 0;                    ///< m²
-  std::optional<double> volume;       ///< m³, solids
-  Point bbox_min{}, bbox_max{};       ///< m
+  double area = 0;               ///< m²
+  std::optional<double> volume;  ///< m³, solids
+  Point bbox_min{}, bbox_max{};  ///< m
   std::vector<CheckResult> checks;
 
   [[nodiscard]] bool passed() const;
@@ -58,7 +58,6 @@ struct MeshReport {
 bool orient(TriangleMesh& mesh, MeshKind kind);
 
 /// Runs every check for the kind and measures the statistics.
-[[nodiscard]] MeshReport check(const TriangleMesh& mesh, const std::string& name,
-                               const MeshRequirements& requirements);
+[[nodiscard]] MeshReport check(const TriangleMesh& mesh, const std::string& name, const MeshRequirements& requirements);
 
 }  // namespace designer::mesh

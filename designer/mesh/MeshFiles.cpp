@@ -1,10 +1,10 @@
 #include "designer/mesh/MeshFiles.hpp"
 
-#include <assimp/Exporter.hpp>
-#include <assimp/Importer.hpp>
 #include <assimp/postprocess.h>
 #include <assimp/scene.h>
 #include <fmt/format.h>
+#include <assimp/Exporter.hpp>
+#include <assimp/Importer.hpp>
 
 #include <cmath>
 #include <cstdio>
@@ -25,12 +25,9 @@ struct FormatInfo {
 };
 
 constexpr FormatInfo kFormats[] = {
-    {MeshFormat::stl, "stl", ".stl", "stl", 1e-3},
-    {MeshFormat::obj, "obj", ".obj", "objnomtl", 1e-3},
-    {MeshFormat::ply, "ply", ".ply", "ply", 1e-3},
-    {MeshFormat::gltf, "gltf", ".gltf", "gltf2", 1.0},
-    {MeshFormat::glb, "glb", ".glb", "glb2", 1.0},
-    {MeshFormat::threemf, "3mf", ".3mf", "3mf", 1e-3},
+    {MeshFormat::stl, "stl", ".stl", "stl", 1e-3}, {MeshFormat::obj, "obj", ".obj", "objnomtl", 1e-3},
+    {MeshFormat::ply, "ply", ".ply", "ply", 1e-3}, {MeshFormat::gltf, "gltf", ".gltf", "gltf2", 1.0},
+    {MeshFormat::glb, "glb", ".glb", "glb2", 1.0}, {MeshFormat::threemf, "3mf", ".3mf", "3mf", 1e-3},
 };
 
 const FormatInfo& info(MeshFormat format) {
@@ -40,8 +37,7 @@ const FormatInfo& info(MeshFormat format) {
   throw std::logic_error("unknown mesh format");
 }
 
-void write_ascii_stl(const TriangleMesh& mesh, const std::string& name,
-                     const std::filesystem::path& path) {
+void write_ascii_stl(const TriangleMesh& mesh, const std::string& name, const std::filesystem::path& path) {
   std::string text;
   text.reserve(mesh.triangles.size() * 260 + 64);
   text += fmt::format("solid {}\n", name);
@@ -57,8 +53,7 @@ void write_ascii_stl(const TriangleMesh& mesh, const std::string& name,
     if (length > 0) nx /= length, ny /= length, nz /= length;
     text += fmt::format("facet normal {:.6e} {:.6e} {:.6e}\n outer loop\n", nx, ny, nz);
     for (const auto* p : {&a, &b, &c}) {
-      text += fmt::format("  vertex {:.6f} {:.6f} {:.6f}\n", (*p)[0] * scale, (*p)[1] * scale,
-                          (*p)[2] * scale);
+      text += fmt::format("  vertex {:.6f} {:.6f} {:.6f}\n", (*p)[0] * scale, (*p)[1] * scale, (*p)[2] * scale);
     }
     text += " endloop\nendfacet\n";
   }
@@ -75,9 +70,15 @@ std::optional<MeshFormat> parse_mesh_format(std::string_view name) {
   return std::nullopt;
 }
 
-std::string_view format_name(MeshFormat format) { return info(format).name; }
-std::string_view extension(MeshFormat format) { return info(format).extension; }
-double file_unit(MeshFormat format) { return info(format).unit; }
+std::string_view format_name(MeshFormat format) {
+  return info(format).name;
+}
+std::string_view extension(MeshFormat format) {
+  return info(format).extension;
+}
+double file_unit(MeshFormat format) {
+  return info(format).unit;
+}
 
 void write_mesh(const TriangleMesh& mesh, MeshFormat format, const std::string& name,
                 const std::filesystem::path& path) {
@@ -88,14 +89,19 @@ void write_mesh(const TriangleMesh& mesh, MeshFormat format, const std::string& 
   const double scale = 1.0 / info(format).unit;
   // aiScene owns and frees everything attached to it.
   auto scene = std::make_unique<aiScene>();
-  scene->mRootNode = new aiNode(name);
-  scene->mRootNode->mNumMeshes = 1;
-  scene->mRootNode->mMeshes = new unsigned int[1]{0};
+  // The mesh hangs on a child of the root: assimp's 3MF exporter writes only child nodes.
+  scene->mRootNode = new aiNode("root");
+  auto* node = new aiNode(name);
+  node->mParent = scene->mRootNode;
+  node->mNumMeshes = 1;
+  node->mMeshes = new unsigned int[1]{0};
+  scene->mRootNode->mNumChildren = 1;
+  scene->mRootNode->mChildren = new aiNode* [1] { node };
   scene->mNumMaterials = 1;
-  scene->mMaterials = new aiMaterial*[1]{new aiMaterial()};
+  scene->mMaterials = new aiMaterial* [1] { new aiMaterial() };
   scene->mNumMeshes = 1;
   auto* out = new aiMesh();
-  scene->mMeshes = new aiMesh*[1]{out};
+  scene->mMeshes = new aiMesh* [1] { out };
   out->mName = name;
   out->mMaterialIndex = 0;
   out->mPrimitiveTypes = aiPrimitiveType_TRIANGLE;
@@ -110,8 +116,7 @@ void write_mesh(const TriangleMesh& mesh, MeshFormat format, const std::string& 
   out->mFaces = new aiFace[mesh.triangles.size()];
   for (size_t t = 0; t < mesh.triangles.size(); ++t) {
     out->mFaces[t].mNumIndices = 3;
-    out->mFaces[t].mIndices = new unsigned int[3]{mesh.triangles[t][0], mesh.triangles[t][1],
-                                                   mesh.triangles[t][2]};
+    out->mFaces[t].mIndices = new unsigned int[3]{mesh.triangles[t][0], mesh.triangles[t][1], mesh.triangles[t][2]};
   }
   Assimp::Exporter exporter;
   const auto temporary = path.parent_path() / (".tmp-" + path.filename().string());
@@ -141,8 +146,8 @@ void write_mesh(const TriangleMesh& mesh, MeshFormat format, const std::string& 
 
 TriangleMesh read_mesh(const std::filesystem::path& path) {
   Assimp::Importer importer;
-  const aiScene* scene = importer.ReadFile(
-      path.string(), aiProcess_Triangulate | aiProcess_JoinIdenticalVertices | aiProcess_DropNormals);
+  const aiScene* scene =
+      importer.ReadFile(path.string(), aiProcess_Triangulate | aiProcess_JoinIdenticalVertices | aiProcess_DropNormals);
   if (scene == nullptr) {
     throw std::runtime_error(fmt::format("cannot read {}: {}", path.string(), importer.GetErrorString()));
   }
@@ -160,8 +165,8 @@ TriangleMesh read_mesh(const std::filesystem::path& path) {
     }
     for (unsigned f = 0; f < in->mNumFaces; ++f) {
       if (in->mFaces[f].mNumIndices != 3) continue;
-      mesh.triangles.push_back({base + in->mFaces[f].mIndices[0], base + in->mFaces[f].mIndices[1],
-                                base + in->mFaces[f].mIndices[2]});
+      mesh.triangles.push_back(
+          {base + in->mFaces[f].mIndices[0], base + in->mFaces[f].mIndices[1], base + in->mFaces[f].mIndices[2]});
     }
   }
   return mesh;

@@ -8,7 +8,9 @@
 namespace designer::mesh {
 namespace {
 
-Point sub(const Point& a, const Point& b) { return {a[0] - b[0], a[1] - b[1], a[2] - b[2]}; }
+Point sub(const Point& a, const Point& b) {
+  return {a[0] - b[0], a[1] - b[1], a[2] - b[2]};
+}
 Point cross(const Point& a, const Point& b) {
   return {a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]};
 }
@@ -105,8 +107,7 @@ double signed_volume(const TriangleMesh& mesh) {
 double area(const TriangleMesh& mesh) {
   double total = 0;
   for (const auto& t : mesh.triangles) {
-    const Point n = cross(sub(mesh.vertices[t[1]], mesh.vertices[t[0]]),
-                          sub(mesh.vertices[t[2]], mesh.vertices[t[0]]));
+    const Point n = cross(sub(mesh.vertices[t[1]], mesh.vertices[t[0]]), sub(mesh.vertices[t[2]], mesh.vertices[t[0]]));
     total += 0.5 * std::sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
   }
   return total;

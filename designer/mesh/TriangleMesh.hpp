@@ -12,9 +12,9 @@ using Point = std::array<double, 3>;  ///< m
 using Triangle = std::array<std::uint32_t, 3>;
 
 struct TriangleMesh {
-  std::vector<Point> vertices;     ///< m
-  std::vector<Triangle> triangles; ///< indices into vertices
-  std::vector<int> patches;        ///< per triangle: CAD face id; empty when unknown
+  std::vector<Point> vertices;      ///< m
+  std::vector<Triangle> triangles;  ///< indices into vertices
+  std::vector<int> patches;         ///< per triangle: CAD face id; empty when unknown
 
   [[nodiscard]] bool empty() const noexcept { return triangles.empty(); }
 

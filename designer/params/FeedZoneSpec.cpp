@@ -8,7 +8,9 @@ double cone_length(const BarrelSpec& barrel) {
   return (barrel.d_z_max - barrel.d) / (2.0 * std::tan(barrel.phi_z));
 }
 
-double cone_end(const BarrelSpec& barrel) { return barrel.filling_length + cone_length(barrel); }
+double cone_end(const BarrelSpec& barrel) {
+  return barrel.filling_length + cone_length(barrel);
+}
 
 double groove_end(const BarrelSpec& barrel) {
   return cone_end(barrel) + barrel.grooves.length_beyond_cone;

@@ -11,16 +11,17 @@
 namespace designer::params {
 
 struct GrooveSpec {
-  int count = 8;                        ///< axial grooves; 0 = smooth cone and bore [choice]
-  double width = 4e-3;                  ///< m, chord width, parallel side walls [choice]
-  double depth = 3e-3;                  ///< m, radial depth below the local bore [choice]
-  double length_beyond_cone = 105e-3;   ///< m, how far they run into the nominal bore (3·D) [choice]
+  int count = 8;                       ///< axial grooves; 0 = smooth cone and bore [choice]
+  double width = 4e-3;                 ///< m, chord width, parallel side walls [choice]
+  double depth = 3e-3;                 ///< m, radial depth below the local bore [choice]
+  double length_beyond_cone = 105e-3;  ///< m, how far they run into the nominal bore (3·D) [choice]
 };
 
 struct BarrelSpec {
-  double d = 35e-3;                     ///< m, nominal bore diameter D [paper]
-  double d_z_max = 50e-3;               ///< m, filling-zone bore diameter D_Z,max [paper]
-  double phi_z = 10.0 * std::numbers::pi / 180.0;  ///< rad, cone half-angle phi_Z [paper value, half-angle is our choice]
+  double d = 35e-3;        ///< m, nominal bore diameter D [paper]
+  double d_z_max = 50e-3;  ///< m, filling-zone bore diameter D_Z,max [paper]
+  double phi_z =
+      10.0 * std::numbers::pi / 180.0;  ///< rad, cone half-angle phi_Z [paper value, half-angle is our choice]
   double filling_length = 80e-3;        ///< m, axial length of the filling zone [choice]
   double length = 360e-3;               ///< m, modelled barrel length from the back wall [choice]
   double wall_thickness = 15e-3;        ///< m, wall at the filling zone; outer diameter D_Z,max + 2·this [choice]
@@ -28,26 +29,26 @@ struct BarrelSpec {
 };
 
 struct HopperSpec {
-  double opening_length = 60e-3;        ///< m, axial length of the opening in the barrel [choice]
-  double opening_width = 30e-3;         ///< m, width across the axis [choice]
-  double height = 100e-3;               ///< m, funnel height above the barrel [choice]
-  double top_length = 120e-3;           ///< m, axial length of the funnel top [choice]
-  double top_width = 100e-3;            ///< m, width of the funnel top [choice]
-  double wall_thickness = 3e-3;         ///< m [choice]
+  double opening_length = 60e-3;  ///< m, axial length of the opening in the barrel [choice]
+  double opening_width = 30e-3;   ///< m, width across the axis [choice]
+  double height = 100e-3;         ///< m, funnel height above the barrel [choice]
+  double top_length = 120e-3;     ///< m, axial length of the funnel top [choice]
+  double top_width = 100e-3;      ///< m, width of the funnel top [choice]
+  double wall_thickness = 3e-3;   ///< m [choice]
 };
 
 struct ScrewSpec {
-  int flights = 1;                      ///< single-flighted [paper]
-  double pitch = 35e-3;                 ///< m, lead of one flight = D [choice]
-  double flight_depth = 5e-3;           ///< m, channel depth: root diameter = D − 2·depth [choice]
-  double flight_width = 3.5e-3;         ///< m, axial flight land width 0.1·D [choice]
-  double clearance = 0.3e-3;            ///< m, radial gap between flight tip and nominal bore [choice]
-  double length = 360e-3;               ///< m, from the back wall; ≤ barrel length [choice]
+  int flights = 1;               ///< single-flighted [paper]
+  double pitch = 35e-3;          ///< m, lead of one flight = D [choice]
+  double flight_depth = 5e-3;    ///< m, channel depth: root diameter = D − 2·depth [choice]
+  double flight_width = 3.5e-3;  ///< m, axial flight land width 0.1·D [choice]
+  double clearance = 0.3e-3;     ///< m, radial gap between flight tip and nominal bore [choice]
+  double length = 360e-3;        ///< m, from the back wall; ≤ barrel length [choice]
 };
 
 struct MeshSpec {
-  double max_size = 7e-3;               ///< m, largest triangle edge for DEM meshes [paper]
-  int points_per_circle = 40;           ///< curvature refinement: edges per full circle [choice]
+  double max_size = 7e-3;      ///< m, largest triangle edge for DEM meshes [paper]
+  int points_per_circle = 40;  ///< curvature refinement: edges per full circle [choice]
 };
 
 struct FeedZoneSpec {

@@ -16,29 +16,25 @@ constexpr double kMm = 1e-3;
 constexpr double kDeg = std::numbers::pi / 180.0;
 
 // One macro per type keeps each row to its key, its field and its help text.
-#define LENGTH(KEY, FIELD, HELP)                                                      \
-  ParameterInfo {                                                                     \
-    KEY, ParameterType::length_mm, HELP,                                              \
-        [](const FeedZoneSpec& s) { return s.FIELD / kMm; },                          \
-        [](FeedZoneSpec& s, double v) { s.FIELD = v * kMm; }                          \
+#define LENGTH(KEY, FIELD, HELP)                                                              \
+  ParameterInfo {                                                                             \
+    KEY, ParameterType::length_mm, HELP, [](const FeedZoneSpec& s) { return s.FIELD / kMm; }, \
+        [](FeedZoneSpec& s, double v) { s.FIELD = v * kMm; }                                  \
   }
-#define ANGLE(KEY, FIELD, HELP)                                                       \
-  ParameterInfo {                                                                     \
-    KEY, ParameterType::angle_deg, HELP,                                              \
-        [](const FeedZoneSpec& s) { return s.FIELD / kDeg; },                         \
-        [](FeedZoneSpec& s, double v) { s.FIELD = v * kDeg; }                         \
+#define ANGLE(KEY, FIELD, HELP)                                                                \
+  ParameterInfo {                                                                              \
+    KEY, ParameterType::angle_deg, HELP, [](const FeedZoneSpec& s) { return s.FIELD / kDeg; }, \
+        [](FeedZoneSpec& s, double v) { s.FIELD = v * kDeg; }                                  \
   }
-#define COUNT(KEY, FIELD, HELP)                                                       \
-  ParameterInfo {                                                                     \
-    KEY, ParameterType::count, HELP,                                                  \
-        [](const FeedZoneSpec& s) { return static_cast<double>(s.FIELD); },           \
-        [](FeedZoneSpec& s, double v) { s.FIELD = static_cast<int>(std::lround(v)); } \
+#define COUNT(KEY, FIELD, HELP)                                                                          \
+  ParameterInfo {                                                                                        \
+    KEY, ParameterType::count, HELP, [](const FeedZoneSpec& s) { return static_cast<double>(s.FIELD); }, \
+        [](FeedZoneSpec& s, double v) { s.FIELD = static_cast<int>(std::lround(v)); }                    \
   }
-#define FLAG(KEY, FIELD, HELP)                                                        \
-  ParameterInfo {                                                                     \
-    KEY, ParameterType::flag, HELP,                                                   \
-        [](const FeedZoneSpec& s) { return s.FIELD ? 1.0 : 0.0; },                    \
-        [](FeedZoneSpec& s, double v) { s.FIELD = v != 0.0; }                         \
+#define FLAG(KEY, FIELD, HELP)                                                                 \
+  ParameterInfo {                                                                              \
+    KEY, ParameterType::flag, HELP, [](const FeedZoneSpec& s) { return s.FIELD ? 1.0 : 0.0; }, \
+        [](FeedZoneSpec& s, double v) { s.FIELD = v != 0.0; }                                  \
   }
 
 const std::array kParameters{
@@ -66,8 +62,7 @@ const std::array kParameters{
     LENGTH("hopper.opening_length_mm", hopper.opening_length,
            "axial length of the rectangular hopper opening, centred on the filling zone "
            "[choice]"),
-    LENGTH("hopper.opening_width_mm", hopper.opening_width,
-           "width of the hopper opening across the axis [choice]"),
+    LENGTH("hopper.opening_width_mm", hopper.opening_width, "width of the hopper opening across the axis [choice]"),
     LENGTH("hopper.height_mm", hopper.height, "height of the hopper funnel above the barrel [choice]"),
     LENGTH("hopper.top_length_mm", hopper.top_length, "axial length of the funnel's top [choice]"),
     LENGTH("hopper.top_width_mm", hopper.top_width, "width of the funnel's top [choice]"),
@@ -76,12 +71,9 @@ const std::array kParameters{
     LENGTH("screw.pitch_mm", screw.pitch, "lead of each flight (pitch = D) [choice]"),
     LENGTH("screw.flight_depth_mm", screw.flight_depth,
            "channel depth in the nominal bore; root diameter = D - 2x this [choice]"),
-    LENGTH("screw.flight_width_mm", screw.flight_width,
-           "flight land width, measured axially (0.1 D) [choice]"),
-    LENGTH("screw.clearance_mm", screw.clearance,
-           "radial gap between flight tip and nominal bore [choice]"),
-    LENGTH("screw.length_mm", screw.length,
-           "screw length from the back wall, <= barrel length [choice]"),
+    LENGTH("screw.flight_width_mm", screw.flight_width, "flight land width, measured axially (0.1 D) [choice]"),
+    LENGTH("screw.clearance_mm", screw.clearance, "radial gap between flight tip and nominal bore [choice]"),
+    LENGTH("screw.length_mm", screw.length, "screw length from the back wall, <= barrel length [choice]"),
     LENGTH("mesh.max_size_mm", mesh.max_size, "largest triangle edge of the DEM meshes [paper: 7]"),
     COUNT("mesh.points_per_circle", mesh.points_per_circle,
           "edges per full circle on curved faces; 40 keeps the chord error of volumes < 0.5 % "
@@ -95,7 +87,9 @@ const std::array kParameters{
 
 }  // namespace
 
-std::span<const ParameterInfo> geometry_parameters() { return kParameters; }
+std::span<const ParameterInfo> geometry_parameters() {
+  return kParameters;
+}
 
 const ParameterInfo* find_parameter(std::string_view key) {
   for (const auto& info : kParameters) {
@@ -106,24 +100,30 @@ const ParameterInfo* find_parameter(std::string_view key) {
 
 std::string_view unit_of(ParameterType type) {
   switch (type) {
-    case ParameterType::length_mm: return "mm";
-    case ParameterType::angle_deg: return "deg";
+    case ParameterType::length_mm:
+      return "mm";
+    case ParameterType::angle_deg:
+      return "deg";
     case ParameterType::count:
-    case ParameterType::flag: return "";
+    case ParameterType::flag:
+      return "";
   }
   return "";
 }
 
 std::string format_value(const ParameterInfo& info, double value) {
   switch (info.type) {
-    case ParameterType::flag: return value != 0.0 ? "true" : "false";
-    case ParameterType::count: return fmt::format("{}", std::lround(value));
-    default: return core::format_number(value);
+    case ParameterType::flag:
+      return value != 0.0 ? "true" : "false";
+    case ParameterType::count:
+      return fmt::format("{}", std::lround(value));
+    default:
+      return core::format_number(value);
   }
 }
 
-std::optional<double> parse_value(const ParameterInfo& info, std::string_view text,
-                                  std::string_view where, std::vector<core::Issue>& issues) {
+std::optional<double> parse_value(const ParameterInfo& info, std::string_view text, std::string_view where,
+                                  std::vector<core::Issue>& issues) {
   const auto fail = [&](std::string_view expected) -> std::optional<double> {
     issues.push_back({std::string(where), fmt::format("= {}: wrong type, expected {}", text, expected)});
     return std::nullopt;

@@ -17,9 +17,9 @@ namespace designer::params {
 enum class ParameterType { length_mm, angle_deg, count, flag };
 
 struct ParameterInfo {
-  std::string_view key;   ///< "barrel.d_z_max_mm": section path + name with unit suffix
+  std::string_view key;  ///< "barrel.d_z_max_mm": section path + name with unit suffix
   ParameterType type;
-  std::string_view help;  ///< meaning and source of the default ([paper]/[choice])
+  std::string_view help;               ///< meaning and source of the default ([paper]/[choice])
   double (*get)(const FeedZoneSpec&);  ///< value in the file's unit
   void (*set)(FeedZoneSpec&, double);  ///< from a value in the file's unit
 };
@@ -39,7 +39,6 @@ struct ParameterInfo {
 /// Parses a command-line value ("50", "true") for this parameter; an issue if it is the
 /// wrong type. Range checks are validate()'s job.
 [[nodiscard]] std::optional<double> parse_value(const ParameterInfo& info, std::string_view text,
-                                                std::string_view where,
-                                                std::vector<core::Issue>& issues);
+                                                std::string_view where, std::vector<core::Issue>& issues);
 
 }  // namespace designer::params

@@ -27,8 +27,7 @@ std::vector<double> parse_range(std::string_view spec, std::string_view where) {
     text = trim(text);
     double value = 0;
     const auto [end, error] = std::from_chars(text.data(), text.data() + text.size(), value);
-    if (text.empty() || error != std::errc() || end != text.data() + text.size() ||
-        !std::isfinite(value)) {
+    if (text.empty() || error != std::errc() || end != text.data() + text.size() || !std::isfinite(value)) {
       throw fail(fmt::format("'{}' is not a number", text));
     }
     return value;

@@ -13,21 +13,21 @@
 namespace designer::params {
 
 struct SweepAxis {
-  std::string key;              ///< a geometry parameter key, e.g. "barrel.d_z_max_mm"
-  std::vector<double> values;   ///< in the key's file unit
+  std::string key;             ///< a geometry parameter key, e.g. "barrel.d_z_max_mm"
+  std::vector<double> values;  ///< in the key's file unit
 };
 
 struct Study {
   std::string name = "default";  ///< names the results folder; [a-z0-9_-]
   std::string description;
-  FeedZoneSpec geometry;         ///< the base design
-  std::vector<SweepAxis> sweep;  ///< full grid over all axes; empty = the base design only
+  FeedZoneSpec geometry;                      ///< the base design
+  std::vector<SweepAxis> sweep;               ///< full grid over all axes; empty = the base design only
   std::map<std::string, std::string> origin;  ///< key -> "file:line" it was read from
 };
 
 /// One point of a study's grid: the base design with the sweep values applied.
 struct DesignPoint {
-  std::string label;   ///< "d_z_max_mm=38" (sweep values), or "base"
+  std::string label;  ///< "d_z_max_mm=38" (sweep values), or "base"
   FeedZoneSpec spec;
 };
 

@@ -1,8 +1,8 @@
 #include <fmt/format.h>
 
+#include <toml++/toml.h>
 #include <cmath>
 #include <regex>
-#include <toml++/toml.h>
 
 #include "designer/core/Text.hpp"
 #include "designer/params/Parameters.hpp"
@@ -132,8 +132,7 @@ class Loader {
     }
   }
 
-  std::optional<double> number_of(const toml::node& node, const ParameterInfo& info,
-                                  const std::string& key) {
+  std::optional<double> number_of(const toml::node& node, const ParameterInfo& info, const std::string& key) {
     switch (info.type) {
       case ParameterType::flag:
         if (node.is_boolean()) return node.value_or(false) ? 1.0 : 0.0;
@@ -262,9 +261,8 @@ std::vector<Issue> validate_study(const Study& study) {
       } else {
         issue.where = prefix + issue.where + " (default)";
       }
-      if (std::find_if(issues.begin(), issues.end(), [&](const Issue& known) {
-            return known.to_string() == issue.to_string();
-          }) == issues.end()) {
+      if (std::find_if(issues.begin(), issues.end(),
+                       [&](const Issue& known) { return known.to_string() == issue.to_string(); }) == issues.end()) {
         issues.push_back(std::move(issue));
       }
     }

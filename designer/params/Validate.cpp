@@ -18,8 +18,7 @@ using core::format_number;
 
 class Checker {
  public:
-  Checker(const FeedZoneSpec& spec, std::vector<core::Issue>& issues)
-      : spec_(spec), issues_(issues) {}
+  Checker(const FeedZoneSpec& spec, std::vector<core::Issue>& issues) : spec_(spec), issues_(issues) {}
 
   /// Value of a key in the file's unit.
   double operator()(std::string_view key) const { return find_parameter(key)->get(spec_); }
@@ -59,12 +58,14 @@ std::vector<core::Issue> validate(const FeedZoneSpec& spec) {
   }
   check.require(check("barrel.phi_z_deg") > 0 && check("barrel.phi_z_deg") < 90, "barrel.phi_z_deg",
                 "must be > 0 and < 90 degrees (half-angle of the cone)");
-  check.require(check("barrel.grooves.count") >= 0 && check("barrel.grooves.count") <= 64,
-                "barrel.grooves.count", "must be between 0 (smooth) and 64");
-  check.require(check("screw.flights") >= 1 && check("screw.flights") <= 4, "screw.flights",
-                "must be between 1 and 4");
-  check.require(check("mesh.max_size_mm") >= 0.5 && check("mesh.max_size_mm") <= 50,
-                "mesh.max_size_mm", "must be between 0.5 and 50 mm");
+  check.require(check("barrel.grooves.count") >= 0 && check("barrel.grooves.count") <= 64, "barrel.grooves.count",
+                "must be between 0 (smooth) and 64");
+  // Fusing a second flight with the root hangs in OCC 7.6 (tested with the seams turned
+  // away and with one fuse per flight); until a construction is found, one flight.
+  check.require(check("screw.flights") == 1, "screw.flights",
+                "must be 1: multi-flighted screws are not supported yet (the paper's screw is single-flighted)");
+  check.require(check("mesh.max_size_mm") >= 0.5 && check("mesh.max_size_mm") <= 50, "mesh.max_size_mm",
+                "must be between 0.5 and 50 mm");
   check.require(check("mesh.points_per_circle") >= 36 && check("mesh.points_per_circle") <= 360,
                 "mesh.points_per_circle",
                 "must be between 36 and 360 (fewer edges per circle make the mesh's chord error "
@@ -81,10 +82,10 @@ std::vector<core::Issue> validate(const FeedZoneSpec& spec) {
   const double wall = check("barrel.wall_thickness_mm");
   const double cone_end_mm = cone_end(spec.barrel) * 1e3;
   const double length = check("barrel.length_mm");
-  check.require(length > cone_end_mm, "barrel.length_mm",
-                fmt::format("must be > {} mm, the end of the cone (filling zone + cone length)",
-                            format_number(cone_end_mm)),
-                {"barrel.d_mm", "barrel.d_z_max_mm", "barrel.phi_z_deg", "barrel.filling_length_mm"});
+  check.require(
+      length > cone_end_mm, "barrel.length_mm",
+      fmt::format("must be > {} mm, the end of the cone (filling zone + cone length)", format_number(cone_end_mm)),
+      {"barrel.d_mm", "barrel.d_z_max_mm", "barrel.phi_z_deg", "barrel.filling_length_mm"});
 
   const int grooves = spec.barrel.grooves.count;
   if (grooves > 0) {
@@ -92,37 +93,32 @@ std::vector<core::Issue> validate(const FeedZoneSpec& spec) {
                   fmt::format("must be < barrel.wall_thickness_mm ({} mm)", format_number(wall)),
                   {"barrel.wall_thickness_mm"});
     // A groove of chord width w spans 2·asin(w/D) of the bore; n of them must leave lands.
-    const double share = d * std::sin(std::numbers::pi / grooves);
+    const double share = grooves == 1 ? d : d * std::sin(std::numbers::pi / grooves);
     check.require(check("barrel.grooves.width_mm") < share, "barrel.grooves.width_mm",
                   fmt::format("must be < {} mm, the share of the bore's circumference of each of "
                               "{} grooves (D sin(180 deg / count))",
                               format_number(std::round(share * 1000) / 1000), grooves),
                   {"barrel.d_mm", "barrel.grooves.count"});
     const double room = length - cone_end_mm;
-    check.require(check("barrel.grooves.length_beyond_cone_mm") <= room,
-                  "barrel.grooves.length_beyond_cone_mm",
-                  fmt::format("must be <= {} mm, the nominal bore left after the cone",
-                              format_number(std::round(room * 1000) / 1000)),
-                  {"barrel.length_mm", "barrel.d_mm", "barrel.d_z_max_mm", "barrel.phi_z_deg",
-                   "barrel.filling_length_mm"});
+    check.require(
+        check("barrel.grooves.length_beyond_cone_mm") <= room + 1e-9, "barrel.grooves.length_beyond_cone_mm",
+        fmt::format("must be <= {} mm, the nominal bore left after the cone",
+                    format_number(std::round(room * 1000) / 1000)),
+        {"barrel.length_mm", "barrel.d_mm", "barrel.d_z_max_mm", "barrel.phi_z_deg", "barrel.filling_length_mm"});
   }
 
-  check.require(check("hopper.opening_length_mm") <= check("barrel.filling_length_mm"),
-                "hopper.opening_length_mm",
+  check.require(check("hopper.opening_length_mm") <= check("barrel.filling_length_mm"), "hopper.opening_length_mm",
                 fmt::format("must be <= barrel.filling_length_mm ({} mm): the opening lies over "
                             "the filling zone",
                             format_number(check("barrel.filling_length_mm"))),
                 {"barrel.filling_length_mm"});
   check.require(check("hopper.opening_width_mm") < d_z_max, "hopper.opening_width_mm",
-                fmt::format("must be < barrel.d_z_max_mm ({} mm)", format_number(d_z_max)),
-                {"barrel.d_z_max_mm"});
-  check.require(check("hopper.top_length_mm") >= check("hopper.opening_length_mm"),
-                "hopper.top_length_mm",
+                fmt::format("must be < barrel.d_z_max_mm ({} mm)", format_number(d_z_max)), {"barrel.d_z_max_mm"});
+  check.require(check("hopper.top_length_mm") >= check("hopper.opening_length_mm"), "hopper.top_length_mm",
                 fmt::format("must be >= hopper.opening_length_mm ({} mm): the funnel widens upwards",
                             format_number(check("hopper.opening_length_mm"))),
                 {"hopper.opening_length_mm"});
-  check.require(check("hopper.top_width_mm") >= check("hopper.opening_width_mm"),
-                "hopper.top_width_mm",
+  check.require(check("hopper.top_width_mm") >= check("hopper.opening_width_mm"), "hopper.top_width_mm",
                 fmt::format("must be >= hopper.opening_width_mm ({} mm): the funnel widens upwards",
                             format_number(check("hopper.opening_width_mm"))),
                 {"hopper.opening_width_mm"});
@@ -135,17 +131,13 @@ std::vector<core::Issue> validate(const FeedZoneSpec& spec) {
                             format_number(flight_width * flights)),
                 {"screw.flight_width_mm", "screw.flights"});
   check.require(check("screw.flight_depth_mm") < d / 2, "screw.flight_depth_mm",
-                fmt::format("must be < barrel.d_mm / 2 ({} mm)", format_number(d / 2)),
-                {"barrel.d_mm"});
+                fmt::format("must be < barrel.d_mm / 2 ({} mm)", format_number(d / 2)), {"barrel.d_mm"});
   check.require(check("screw.clearance_mm") < check("screw.flight_depth_mm"), "screw.clearance_mm",
-                fmt::format("must be < screw.flight_depth_mm ({} mm)",
-                            format_number(check("screw.flight_depth_mm"))),
+                fmt::format("must be < screw.flight_depth_mm ({} mm)", format_number(check("screw.flight_depth_mm"))),
                 {"screw.flight_depth_mm"});
   check.require(check("screw.length_mm") <= length, "screw.length_mm",
-                fmt::format("must be <= barrel.length_mm ({} mm)", format_number(length)),
-                {"barrel.length_mm"});
-  check.require(check("screw.length_mm") >= check("screw.pitch_mm") + 2 * flight_width,
-                "screw.length_mm",
+                fmt::format("must be <= barrel.length_mm ({} mm)", format_number(length)), {"barrel.length_mm"});
+  check.require(check("screw.length_mm") >= check("screw.pitch_mm") + 2 * flight_width, "screw.length_mm",
                 fmt::format("must be >= one pitch plus two flight widths ({} mm)",
                             format_number(check("screw.pitch_mm") + 2 * flight_width)),
                 {"screw.pitch_mm", "screw.flight_width_mm"});

@@ -14,7 +14,9 @@ namespace {
 
 using core::format_number;
 
-std::string mm(double metres) { return format_number(std::round(metres * 1e4) / 10); }
+std::string mm(double metres) {
+  return format_number(std::round(metres * 1e4) / 10);
+}
 
 const std::string kWall = "fill:#c9d3de;stroke:#1f2d3d;stroke-width:1.2";
 const std::string kScrew = "fill:#e9c46a;stroke:#6b4f0c;stroke-width:1";
@@ -89,8 +91,11 @@ std::string half_section_svg(const params::FeedZoneSpec& spec, const std::string
   // Grooves: their bottom as a dashed line.
   if (b.grooves.count > 0) {
     const double depth = b.grooves.depth, z_end = params::groove_end(b);
-    svg.polyline({{X(z_fill), Y(r_fill)}, {X(z_fill), Y(r_fill + depth)}, {X(z_cone), Y(r + depth)},
-                  {X(z_end), Y(r + depth)}, {X(z_end), Y(r)}},
+    svg.polyline({{X(z_fill), Y(r_fill)},
+                  {X(z_fill), Y(r_fill + depth)},
+                  {X(z_cone), Y(r + depth)},
+                  {X(z_end), Y(r + depth)},
+                  {X(z_end), Y(r)}},
                  kGroove, false);
     svg.text(X((z_cone + z_end) / 2), Y(r_outer) - 6,
              fmt::format("{} axial grooves {} x {} mm (w x depth), to {} mm beyond the cone", b.grooves.count,
@@ -103,13 +108,11 @@ std::string half_section_svg(const params::FeedZoneSpec& spec, const std::string
   // Hopper funnel.
   const double t = h.wall_thickness;
   const double zt0 = zc - h.top_length / 2, zt1 = zc + h.top_length / 2;
-  svg.polyline({{X(z_h0), Y(r_outer)}, {X(zt0), Y(top)}, {X(zt0 - t), Y(top)}, {X(z_h0 - t), Y(r_outer)}}, kWall,
-               true);
-  svg.polyline({{X(z_h1), Y(r_outer)}, {X(zt1), Y(top)}, {X(zt1 + t), Y(top)}, {X(z_h1 + t), Y(r_outer)}}, kWall,
-               true);
-  svg.text(X(zc), Y(top) - 8, fmt::format("hopper: opening {} x {} mm, top {} x {} mm, height {} mm",
-                                          mm(h.opening_length), mm(h.opening_width), mm(h.top_length),
-                                          mm(h.top_width), mm(h.height)),
+  svg.polyline({{X(z_h0), Y(r_outer)}, {X(zt0), Y(top)}, {X(zt0 - t), Y(top)}, {X(z_h0 - t), Y(r_outer)}}, kWall, true);
+  svg.polyline({{X(z_h1), Y(r_outer)}, {X(zt1), Y(top)}, {X(zt1 + t), Y(top)}, {X(z_h1 + t), Y(r_outer)}}, kWall, true);
+  svg.text(X(zc), Y(top) - 8,
+           fmt::format("hopper: opening {} x {} mm, top {} x {} mm, height {} mm", mm(h.opening_length),
+                       mm(h.opening_width), mm(h.top_length), mm(h.top_width), mm(h.height)),
            kSmall, "middle");
 
   // Axis.

@@ -7,8 +7,8 @@ namespace designer::report {
 Svg::Svg(double width_px, double height_px) : width_(width_px), height_(height_px) {}
 
 void Svg::line(double x1, double y1, double x2, double y2, const std::string& style) {
-  body_ += fmt::format("<line x1=\"{:.2f}\" y1=\"{:.2f}\" x2=\"{:.2f}\" y2=\"{:.2f}\" style=\"{}\"/>\n", x1, y1, x2,
-                       y2, style);
+  body_ += fmt::format("<line x1=\"{:.2f}\" y1=\"{:.2f}\" x2=\"{:.2f}\" y2=\"{:.2f}\" style=\"{}\"/>\n", x1, y1, x2, y2,
+                       style);
 }
 
 void Svg::polyline(const std::vector<std::pair<double, double>>& points, const std::string& style, bool closed) {
@@ -30,7 +30,9 @@ void Svg::text(double x, double y, const std::string& content, const std::string
                        style, transform, xml_escape(content));
 }
 
-void Svg::raw(const std::string& element) { body_ += element + "\n"; }
+void Svg::raw(const std::string& element) {
+  body_ += element + "\n";
+}
 
 std::string Svg::str() const {
   return fmt::format(
@@ -45,11 +47,20 @@ std::string xml_escape(const std::string& text) {
   std::string out;
   for (char c : text) {
     switch (c) {
-      case '&': out += "&amp;"; break;
-      case '<': out += "&lt;"; break;
-      case '>': out += "&gt;"; break;
-      case '"': out += "&quot;"; break;
-      default: out += c;
+      case '&':
+        out += "&amp;";
+        break;
+      case '<':
+        out += "&lt;";
+        break;
+      case '>':
+        out += "&gt;";
+        break;
+      case '"':
+        out += "&quot;";
+        break;
+      default:
+        out += c;
     }
   }
   return out;

@@ -1,0 +1,172 @@
+// Mesh-property tests: real CAD (gmsh/OCC), real checks (CGAL), on named corner cases and
+// seeded random valid designs. export_feed_zone() throws if any check fails; these tests
+// also assert the properties directly, so that a check that silently stops checking is
+// caught too.
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <filesystem>
+#include <numbers>
+#include <random>
+
+#include "designer/geometry/ClosedForm.hpp"
+#include "designer/geometry/FeedZoneExport.hpp"
+#include "designer/mesh/MeshFiles.hpp"
+#include "designer/params/Validate.hpp"
+
+namespace {
+
+using namespace designer;
+namespace fs = std::filesystem;
+constexpr double kDeg = std::numbers::pi / 180;
+
+struct Case {
+  std::string name;
+  params::FeedZoneSpec spec;
+};
+
+params::FeedZoneSpec shorter(params::FeedZoneSpec spec) {
+  // Keep the tests fast: just enough nominal bore after the grooves.
+  spec.barrel.length = params::groove_end(spec.barrel) + 20e-3;
+  spec.screw.length = spec.barrel.length;
+  return spec;
+}
+
+std::vector<Case> corner_cases() {
+  std::vector<Case> cases;
+  const auto add = [&](std::string name, auto edit) {
+    params::FeedZoneSpec spec;
+    edit(spec);
+    cases.push_back({std::move(name), shorter(spec)});
+  };
+  add("default", [](auto&) {});
+  add("smallest_dz_max_no_cone", [](auto& s) { s.barrel.d_z_max = s.barrel.d; });
+  add("standard_feed_zone_38", [](auto& s) { s.barrel.d_z_max = 38e-3; });
+  add("largest_dz_max_65_phi5", [](auto& s) {
+    s.barrel.d_z_max = 65e-3;
+    s.barrel.phi_z = 5 * kDeg;
+  });
+  add("phi_5", [](auto& s) { s.barrel.phi_z = 5 * kDeg; });
+  add("phi_15", [](auto& s) { s.barrel.phi_z = 15 * kDeg; });
+  add("no_grooves", [](auto& s) { s.barrel.grooves.count = 0; });
+  add("many_grooves", [](auto& s) {
+    s.barrel.grooves.count = 24;
+    s.barrel.grooves.width = 3e-3;
+  });
+  add("one_groove", [](auto& s) { s.barrel.grooves.count = 1; });
+  add("grooves_to_the_outlet", [](auto& s) {
+    s.barrel.length = params::groove_end(s.barrel);
+    s.screw.length = s.barrel.length;
+  });
+  // shorter() must not undo the last case's point: the grooves reach the end.
+  cases.back().spec.barrel.length = params::groove_end(cases.back().spec.barrel);
+  cases.back().spec.screw.length = cases.back().spec.barrel.length;
+  return cases;
+}
+
+std::vector<Case> random_cases(int count) {
+  std::vector<Case> cases;
+  for (int seed = 1; seed <= count; ++seed) {
+    std::mt19937 rng(static_cast<unsigned>(seed));
+    const auto u = [&](double lo, double hi) { return std::uniform_real_distribution<double>(lo, hi)(rng); };
+    const auto i = [&](int lo, int hi) { return std::uniform_int_distribution<int>(lo, hi)(rng); };
+    params::FeedZoneSpec s;
+    auto& b = s.barrel;
+    b.d = u(25, 45) * 1e-3;
+    b.d_z_max = b.d + u(0, 30) * 1e-3;
+    b.phi_z = u(5, 15) * kDeg;
+    b.filling_length = u(50, 100) * 1e-3;
+    b.wall_thickness = u(10, 20) * 1e-3;
+    b.grooves.count = i(0, 12);
+    if (b.grooves.count > 0) {
+      const double share = b.d * std::sin(std::numbers::pi / b.grooves.count);
+      b.grooves.width = u(2e-3, std::min(5e-3, 0.8 * share));
+      b.grooves.depth = u(1e-3, 4e-3);
+      b.grooves.length_beyond_cone = u(20, 100) * 1e-3;
+    }
+    auto& h = s.hopper;
+    h.opening_length = u(30e-3, b.filling_length);
+    h.opening_width = u(15e-3, std::min(40e-3, 0.8 * b.d_z_max));
+    h.height = u(50, 120) * 1e-3;
+    h.top_length = h.opening_length + u(20, 60) * 1e-3;
+    h.top_width = h.opening_width + u(20, 60) * 1e-3;
+    auto& w = s.screw;
+    w.pitch = b.d * u(0.8, 1.2);
+    w.flight_depth = u(3e-3, 0.3 * b.d);
+    w.flight_width = b.d * u(0.08, 0.12);
+    w.clearance = u(0.2, 0.6) * 1e-3;
+    s.mesh.max_size = u(5, 9) * 1e-3;
+    s = shorter(s);
+    w.length = s.barrel.length - u(0, 10) * 1e-3;
+    cases.push_back({"random_seed_" + std::to_string(seed), s});
+  }
+  return cases;
+}
+
+void PrintTo(const Case& c, std::ostream* os) {
+  *os << c.name;
+}
+
+class FeedZoneMeshes : public ::testing::TestWithParam<Case> {};
+
+TEST_P(FeedZoneMeshes, AreClosedCleanAndMatchTheCadAndTheClosedForm) {
+  const auto& spec = GetParam().spec;
+  ASSERT_TRUE(params::validate(spec).empty()) << params::validate(spec).front().to_string();
+  const fs::path dir = fs::temp_directory_path() / ("designer-geometry-" + GetParam().name);
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  geometry::ExportResult result;
+  ASSERT_NO_THROW(result = geometry::export_feed_zone(spec, {}, dir));
+
+  std::vector<std::string> names;
+  for (const auto& m : result.meshes) {
+    names.push_back(m.name);
+    EXPECT_TRUE(m.passed()) << m.failures();
+    EXPECT_LE(m.max_edge, spec.mesh.max_size * (1 + 1e-9)) << m.name;
+    EXPECT_GE(m.min_angle_deg, mesh::kMinAngleDeg) << m.name;
+    if (m.kind == mesh::MeshKind::solid) {
+      ASSERT_TRUE(m.volume.has_value()) << m.name;
+      EXPECT_GT(*m.volume, 0) << m.name << " must be oriented outward";
+    }
+    if (m.name == "bore_solid") {
+      const double closed_form = geometry::bore_volume(spec);
+      EXPECT_NEAR(*m.volume / closed_form, 1.0, mesh::kVolumeTolerance);
+      EXPECT_NEAR(m.bbox_min[2], 0.0, 1e-9);
+      EXPECT_NEAR(m.bbox_max[2], spec.barrel.length, 1e-9);
+    }
+    if (m.name == "screw") {
+      EXPECT_NEAR(*m.volume / geometry::screw_volume(spec), 1.0, mesh::kVolumeTolerance);
+      EXPECT_LE(std::hypot(m.bbox_max[0], 0.0), params::screw_tip_diameter(spec) / 2 + 1e-9);
+    }
+  }
+  EXPECT_EQ(names, (std::vector<std::string>{"bore_solid", "barrel_bore", "hopper_solid", "hopper_walls", "outlet",
+                                             "insertion", "screw"}));
+  for (const auto& v : result.volumes) {
+    if (v.closed_form) EXPECT_NEAR(v.occ / *v.closed_form, 1.0, v.tolerance) << v.part;
+  }
+  // The DEM surfaces and the screw are written as ASCII STL and read back whole.
+  for (const auto& m : result.meshes) {
+    const fs::path stl = dir / "meshes" / (m.name + ".stl");
+    if (m.name == "bore_solid" || m.name == "hopper_solid") {
+      EXPECT_FALSE(fs::exists(stl));
+      continue;
+    }
+    ASSERT_TRUE(fs::exists(stl)) << stl;
+    EXPECT_EQ(mesh::read_mesh(stl).triangles.size(), m.triangles) << m.name;
+  }
+  for (const char* part : {"barrel", "screw", "hopper"}) {
+    EXPECT_TRUE(fs::exists(dir / "cad" / (std::string(part) + ".step"))) << part;
+  }
+  EXPECT_TRUE(fs::exists(dir / "mesh_report.json"));
+  fs::remove_all(dir);
+}
+
+std::string case_name(const ::testing::TestParamInfo<Case>& info) {
+  return info.param.name;
+}
+
+INSTANTIATE_TEST_SUITE_P(Corners, FeedZoneMeshes, ::testing::ValuesIn(corner_cases()), case_name);
+INSTANTIATE_TEST_SUITE_P(Random, FeedZoneMeshes, ::testing::ValuesIn(random_cases(20)), case_name);
+
+}  // namespace

@@ -1,0 +1,166 @@
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <numbers>
+
+#include "designer/params/Parameters.hpp"
+#include "designer/params/Study.hpp"
+#include "designer/params/Validate.hpp"
+
+namespace {
+
+using namespace designer;
+namespace fs = std::filesystem;
+
+fs::path write_temp(const std::string& name, const std::string& text) {
+  const auto path = fs::temp_directory_path() / ("designer-test-" + name);
+  std::ofstream(path) << text;
+  return path;
+}
+
+std::string all_messages(const core::InputError& error) {
+  return error.what();
+}
+
+TEST(Params, ShippedDefaultStudyEqualsBuiltInDefaults) {
+  const auto study = params::load_study(fs::path(DESIGNER_SOURCE_DIR) / "sweeps/default.toml");
+  const params::FeedZoneSpec defaults;
+  for (const auto& info : params::geometry_parameters()) {
+    EXPECT_DOUBLE_EQ(info.get(study.geometry), info.get(defaults)) << info.key;
+  }
+  EXPECT_TRUE(params::validate(study.geometry).empty());
+}
+
+TEST(Params, FeedZonesStudyHasThreePoints) {
+  const auto study = params::load_study(fs::path(DESIGNER_SOURCE_DIR) / "sweeps/feed-zones.toml");
+  const auto points = params::design_points(study);
+  ASSERT_EQ(points.size(), 3u);
+  EXPECT_DOUBLE_EQ(points[0].spec.barrel.d_z_max, 38e-3);
+  EXPECT_DOUBLE_EQ(points[2].spec.barrel.d_z_max, 65e-3);
+  EXPECT_EQ(points[1].label, "d_z_max_mm=50");
+  EXPECT_TRUE(params::validate_study(study).empty());
+}
+
+TEST(Params, UnitsConvertAtTheBoundary) {
+  params::FeedZoneSpec spec;
+  params::find_parameter("barrel.phi_z_deg")->set(spec, 15);
+  EXPECT_NEAR(spec.barrel.phi_z, 15 * std::numbers::pi / 180, 1e-15);
+  params::find_parameter("barrel.d_z_max_mm")->set(spec, 65);
+  EXPECT_DOUBLE_EQ(spec.barrel.d_z_max, 0.065);
+  EXPECT_NEAR(params::cone_length(spec.barrel), 0.015 / std::tan(15 * std::numbers::pi / 180), 1e-15);
+}
+
+TEST(Params, ConeLengthOfThePhysicsDocExample) {
+  params::BarrelSpec barrel;  // 50 mm / 10 deg: 42.5 mm (docs/physics.md §2)
+  EXPECT_NEAR(params::cone_length(barrel) * 1e3, 42.53, 0.01);
+}
+
+TEST(Params, ReportsEveryProblemOfAFileWithLineNumbers) {
+  const auto path = write_temp("bad.toml",
+                               "[barrel]\n"
+                               "d_mm = \"35\"\n"     // line 2: wrong type
+                               "diameter_mm = 35\n"  // line 3: unknown key
+                               "[barrel.grooves]\n"
+                               "count = 8.5\n"  // line 5: not an integer
+                               "[colour]\n");   // line 6: unknown section
+  try {
+    (void)params::load_study(path);
+    FAIL() << "expected an InputError";
+  } catch (const core::InputError& error) {
+    ASSERT_EQ(error.issues().size(), 4u) << all_messages(error);
+    const std::string text = all_messages(error);
+    EXPECT_NE(text.find(":2: barrel.d_mm: wrong type: expected a number"), std::string::npos) << text;
+    EXPECT_NE(text.find(":3: barrel.diameter_mm: unknown key (known in barrel: d_mm"), std::string::npos) << text;
+    EXPECT_NE(text.find(":5: barrel.grooves.count: wrong type: expected an integer"), std::string::npos) << text;
+    EXPECT_NE(text.find(":6: colour: unknown section"), std::string::npos) << text;
+  }
+}
+
+TEST(Params, SyntaxErrorNamesTheLine) {
+  const auto path = write_temp("syntax.toml", "[barrel]\nd_mm = = 3\n");
+  try {
+    (void)params::load_study(path);
+    FAIL();
+  } catch (const core::InputError& error) {
+    EXPECT_NE(std::string(error.what()).find("syntax.toml:2"), std::string::npos) << error.what();
+  }
+}
+
+TEST(Params, MissingFileIsInputError) {
+  EXPECT_THROW((void)params::load_study("/nonexistent/study.toml"), core::InputError);
+}
+
+struct BadValue {
+  const char* key;
+  double value;
+  const char* expected;  // part of the message
+};
+
+class ValidateRejects : public ::testing::TestWithParam<BadValue> {};
+
+TEST_P(ValidateRejects, NamesKeyValueAndRange) {
+  params::FeedZoneSpec spec;
+  if (GetParam().value == 35) spec.barrel.grooves.count = 1;  // one groove may be as wide as the bore
+  params::find_parameter(GetParam().key)->set(spec, GetParam().value);
+  const auto issues = params::validate(spec);
+  ASSERT_FALSE(issues.empty()) << GetParam().key;
+  EXPECT_EQ(issues.front().where, GetParam().key);
+  EXPECT_NE(issues.front().to_string().find(GetParam().expected), std::string::npos) << issues.front().to_string();
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Rules, ValidateRejects,
+    ::testing::Values(BadValue{"barrel.d_z_max_mm", 30, "= 30: must be >= barrel.d_mm (35 mm)"},
+                      BadValue{"barrel.phi_z_deg", 0, "= 0: must be > 0 and < 90"},
+                      BadValue{"barrel.phi_z_deg", 90, "= 90: must be > 0 and < 90"},
+                      BadValue{"barrel.grooves.depth_mm", 15, "= 15: must be < barrel.wall_thickness_mm (15 mm)"},
+                      BadValue{"barrel.grooves.width_mm", 14, "= 14: must be < 13.394 mm"},
+                      BadValue{"screw.pitch_mm", 3.5, "= 3.5: must be > screw.flight_width_mm"},
+                      BadValue{"screw.flight_depth_mm", 17.5, "= 17.5: must be < barrel.d_mm / 2 (17.5 mm)"},
+                      BadValue{"hopper.height_mm", -5, "= -5: must be a finite length > 0 mm"},
+                      BadValue{"barrel.filling_length_mm", 0, "= 0: must be a finite length > 0 mm"},
+                      BadValue{"screw.clearance_mm", std::nan(""), "= nan: must be a finite length > 0 mm"},
+                      BadValue{"barrel.length_mm", 100, "= 100: must be > 122.53"},
+                      BadValue{"hopper.opening_width_mm", 50, "= 50: must be < barrel.d_z_max_mm (50 mm)"},
+                      BadValue{"mesh.points_per_circle", 20, "= 20: must be between 36 and 360"},
+                      BadValue{"screw.flights", 2, "= 2: must be 1: multi-flighted screws are not supported yet"},
+                      BadValue{"barrel.grooves.width_mm", 35, "= 35: must be < 35 mm"}));
+
+TEST(Params, OneBadValueGivesOneMessage) {
+  params::FeedZoneSpec spec;
+  spec.barrel.d = std::nan("");
+  const auto issues = params::validate(spec);
+  ASSERT_EQ(issues.size(), 1u) << issues.size();
+  EXPECT_EQ(issues.front().where, "barrel.d_mm");
+}
+
+TEST(Params, CanonicalDumpReadsBackIdentically) {
+  params::Study study;
+  study.name = "round-trip";
+  study.geometry.barrel.phi_z = 7.5 * std::numbers::pi / 180;
+  study.sweep.push_back({"barrel.d_z_max_mm", {38, 50}});
+  const std::string text = params::dump_study(study);
+  const auto path = write_temp("dump.toml", text);
+  const auto again = params::load_study(path);
+  EXPECT_EQ(params::dump_study(again), text);
+  EXPECT_NEAR(again.geometry.barrel.phi_z, study.geometry.barrel.phi_z, 1e-15);
+}
+
+TEST(Params, CommandLineOverrideWinsOverTheSweep) {
+  params::Study study;
+  study.sweep.push_back({"barrel.d_z_max_mm", {38, 50, 65}});
+  std::vector<core::Issue> issues;
+  params::set_parameter(study, "barrel.d_z_max_mm", "42", "--dz-max", issues);
+  EXPECT_TRUE(issues.empty());
+  EXPECT_TRUE(study.sweep.empty());
+  EXPECT_DOUBLE_EQ(study.geometry.barrel.d_z_max, 0.042);
+  params::set_parameter(study, "barrel.grooves.count", "many", "--grooves", issues);
+  params::set_parameter(study, "no.such_key", "1", "--set no.such_key", issues);
+  ASSERT_EQ(issues.size(), 2u);
+  EXPECT_NE(issues[0].to_string().find("wrong type, expected an integer"), std::string::npos);
+  EXPECT_NE(issues[1].to_string().find("unknown parameter 'no.such_key'"), std::string::npos);
+}
+
+}  // namespace
