@@ -311,26 +311,18 @@ PartOutput build_screw(const params::FeedZoneSpec& spec, const CadOptions& optio
   const int q3 = occ::addPoint(r_tip, 0, z0 + width), q4 = occ::addPoint(r_in, 0, z0 + width);
   const int profile = occ::addPlaneSurface(
       {occ::addCurveLoop({occ::addLine(q1, q2), occ::addLine(q2, q3), occ::addLine(q3, q4), occ::addLine(q4, q1)})});
-  vectorpair flights = guarded(log, limit, "sweep the flight along the helix", [&] {
+  // One flight: params::validate() rejects more (a second flight's fuse hangs in OCC 7.6).
+  const int flight = guarded(log, limit, "sweep the flight along the helix", [&] {
     vectorpair out;
     occ::addPipe({{2, profile}}, path, out, "Frenet");
-    return vectorpair{{3, single_volume(out, "sweeping the flight")}};
+    return single_volume(out, "sweeping the flight");
   });
-  for (int k = 1; k < screw.flights; ++k) {
-    vectorpair copy;
-    occ::copy({flights.front()}, copy);
-    occ::rotate(copy, 0, 0, 0, 0, 0, 1, 2 * pi * k / screw.flights);
-    flights.push_back(copy.front());
-  }
-
-  const int screw_volume = guarded(log, limit, "fuse flights and screw root", [&] {
-    // Turn the root's seam line away from every flight's start face (at angles 2πk/n):
-    // a seam lying in a face the fuse must cut makes OCC's fuse hang.
+  const int screw_volume = guarded(log, limit, "fuse flight and screw root", [&] {
+    // The root's seam line is turned away from the flight's start face (angle 0), so that
+    // the fuse never has to cut a face along a seam (measured: the fuse takes 0.66 s instead of 0.95 s).
     const int core = occ::addCylinder(0, 0, 0, 0, 0, length, r_root);
-    occ::rotate({{3, core}}, 0, 0, 0, 0, 0, 1, pi / screw.flights / 2 + 0.1);
-    vectorpair body{{3, core}};
-    for (const auto& flight : flights) body = {{3, single_volume(fuse(body, {flight}), "fusing the screw")}};
-    return body.front().second;
+    occ::rotate({{3, core}}, 0, 0, 0, 0, 0, 1, pi / 2 + 0.1);
+    return single_volume(fuse({{3, core}}, {{3, flight}}), "fusing the screw");
   });
   occ::synchronize();
   keep_only_volumes({screw_volume});

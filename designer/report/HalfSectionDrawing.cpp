@@ -122,15 +122,19 @@ std::string half_section_svg(const params::FeedZoneSpec& spec, const std::string
   const auto vertical = [&](double z, double radius, const std::string& label) {
     svg.line(X(z), axis_y, X(z), Y(radius), "stroke:#0b6e4f;stroke-width:1");
     svg.polyline({{X(z) - 3, Y(radius) + 7}, {X(z), Y(radius)}, {X(z) + 3, Y(radius) + 7}}, "fill:#0b6e4f", true);
-    svg.text(X(z) + 4, (axis_y + Y(radius)) / 2, label, "font-size:11px;fill:#0b6e4f", "start", -90);
+    // Horizontal label on a white backing beside the arrow: the arrows are short.
+    const double text_y = (axis_y + Y(radius)) / 2 + 4;
+    svg.rect(X(z) + 3, text_y - 11, 7.0 * static_cast<double>(label.size()) + 4, 14,
+             "fill:white;fill-opacity:0.85;stroke:none");
+    svg.text(X(z) + 5, text_y, label, "font-size:11px;fill:#0b6e4f");
   };
   // Place the arrows between flights so that their labels stay readable.
   const auto between_flights = [&](double near) {
     const double k = std::round((near - z0) / s.pitch - 0.75);
     return z0 + s.pitch * (0.75 + k);
   };
-  vertical(between_flights(std::max(z_h1, 0.5 * z_fill)), r_fill, fmt::format("D_Z,max {}", mm(b.d_z_max)));
-  vertical(between_flights(0.5 * (z_cone + length)), r, fmt::format("D {}", mm(b.d)));
+  vertical(between_flights(std::max(z_h1, 0.5 * z_fill)), r_fill, fmt::format("Ø{} (D_Z,max)", mm(b.d_z_max)));
+  vertical(between_flights(0.5 * (z_cone + length)), r, fmt::format("Ø{} (D)", mm(b.d)));
   const auto horizontal = [&](double za, double zb, int row, const std::string& label) {
     const double y = axis_y + 22 + 22 * row;
     svg.line(X(za), y, X(zb), y, kThin);
