@@ -4,9 +4,9 @@ include(GoogleTest)
 
 # Unit tests: params, closed forms, mesh checks and files, workers.
 add_executable(designer_unit_tests
-  unit/ParamsTest.cpp unit/RangeTest.cpp unit/ClosedFormTest.cpp unit/MeshTest.cpp unit/WorkersTest.cpp)
+  unit/ParamsTest.cpp unit/RangeTest.cpp unit/ClosedFormTest.cpp unit/MeshTest.cpp unit/WorkersTest.cpp unit/EngineTest.cpp)
 target_link_libraries(designer_unit_tests PRIVATE designer::params designer::geometry designer::mesh
-                                                  designer::core GTest::gtest_main)
+                                                  designer::dem designer::core GTest::gtest_main)
 target_compile_definitions(designer_unit_tests PRIVATE DESIGNER_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 gtest_discover_tests(designer_unit_tests TEST_PREFIX "unit.")
 
@@ -19,6 +19,10 @@ gtest_discover_tests(designer_geometry_tests TEST_PREFIX "geometry." DISCOVERY_T
 # CLI tests: the real executable, exit codes, messages, files.
 add_test(NAME cli COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/cli_test.sh $<TARGET_FILE:designer>
                           ${PROJECT_SOURCE_DIR})
+
+# The engine we build: doctor, and a small real granular run.
+add_test(NAME engine COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/engine/engine_test.sh $<TARGET_FILE:designer>
+                             ${PROJECT_SOURCE_DIR})
 
 # Style: clang-format must leave every source unchanged.
 add_test(NAME format COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/check_format.sh ${PROJECT_SOURCE_DIR})

@@ -12,5 +12,6 @@ using Runner = std::function<int()>;
 Runner add_export_command(CLI::App& app);
 Runner add_bench_command(CLI::App& app);
 Runner add_params_command(CLI::App& app);
+Runner add_doctor_command(CLI::App& app);
 
 }  // namespace designer::cli

@@ -24,6 +24,7 @@ int main(int argc, char** argv) {
   add(designer::cli::add_export_command);
   add(designer::cli::add_params_command);
   add(designer::cli::add_bench_command);
+  add(designer::cli::add_doctor_command);
 
   try {
     app.parse(argc, argv);

@@ -1,0 +1,3 @@
+designer_module(dem
+  SOURCES Engine.cpp
+  PUBLIC_DEPS designer::core)

@@ -1,0 +1,32 @@
+#pragma once
+// Which LIGGGHTS executable designer runs, and what it can do. Our build
+// (designer/engine/) installs build/<preset>/bin/liggghts-designer next to the designer
+// executable; DESIGNER_LIGGGHTS overrides the path.
+
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace designer::dem {
+
+struct EngineInfo {
+  std::filesystem::path path;
+  bool found = false;
+  std::string version;                     ///< "LIGGGHTS-PUBLIC 3.8.0, compiled 2026-12-14-..." as it reports itself
+  bool has_superquadrics = false;          ///< atom style superquadric compiled in
+  std::vector<std::string> normal_models;  ///< normal contact-model keywords it knows
+  std::string problem;                     ///< why it is unusable, if it is
+};
+
+/// The engine designer will use: $DESIGNER_LIGGGHTS, else liggghts-designer beside the
+/// running executable.
+[[nodiscard]] std::filesystem::path default_engine_path();
+
+/// Runs `<engine> -h` and reads its version and styles from the help text.
+[[nodiscard]] EngineInfo probe_engine(const std::filesystem::path& path);
+
+/// The same reading, from help text already captured (tested without the engine).
+[[nodiscard]] EngineInfo parse_engine_help(const std::string& help);
+
+}  // namespace designer::dem
