@@ -1,0 +1,3 @@
+designer_module(contact
+  SOURCES TwoStageHysteresis.cpp
+  PUBLIC_DEPS designer::core)
