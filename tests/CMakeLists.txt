@@ -20,6 +20,14 @@ gtest_discover_tests(designer_geometry_tests TEST_PREFIX "geometry." DISCOVERY_T
 add_test(NAME cli COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/cli_test.sh $<TARGET_FILE:designer>
                           ${PROJECT_SOURCE_DIR})
 
+# Our contact model in the real engine against the reference law.
+add_executable(designer_engine_tests engine/EngineVsReferenceTest.cpp)
+target_link_libraries(designer_engine_tests PRIVATE designer::contact GTest::gtest_main)
+target_compile_definitions(designer_engine_tests PRIVATE DESIGNER_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+                                                         DESIGNER_LIGGGHTS="${PROJECT_BINARY_DIR}/bin/liggghts-designer")
+add_dependencies(designer_engine_tests liggghts_engine)
+gtest_discover_tests(designer_engine_tests TEST_PREFIX "engine.")
+
 # The engine we build: doctor, and a small real granular run.
 add_test(NAME engine COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/engine/engine_test.sh $<TARGET_FILE:designer>
                              ${PROJECT_SOURCE_DIR})

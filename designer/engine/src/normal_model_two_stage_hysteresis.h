@@ -1,0 +1,209 @@
+/* ----------------------------------------------------------------------
+   designer: two-stage elastic-plastic hysteresis normal contact model.
+
+   Thieleke & Bonten, Polymers 2021, 13(10), 1540, doi:10.3390/polym13101540, §4, as
+   formalised in docs/physics.md §4 of designer. The reference implementation, against
+   which this model is tested, is designer/contact/TwoStageHysteresis.cpp.
+
+   loading envelope   F = k11 d                  (d <= d12 = F12/k11)
+                      F = F12 + k12 (d - d12)    beyond
+   unloading from dmax (Fmax = envelope(dmax)):
+                      F = Fmax - k21 (dmax - d)  while F >= F12
+                      F = F12 - k22 (da - d)     below (da: upper branch meets F12)
+                      one k22 branch if Fmax <= F12
+   with k12 = r k11, k21 = k12/e^2, k22 = k11/e^2 (restitution exactly e), F >= 0, no
+   viscous damping, history (dmax) reset when the contact opens.
+
+   Per type pair (fix property/global ... peratomtypepair n ...):
+     twoStageK11   k11, N/m         twoStageRatio  r = k12/k11
+     twoStageF12   F12, N           coefficientRestitution  e
+   Usage: pair_style gran model two_stage/hysteresis tangential history
+------------------------------------------------------------------------- */
+
+#ifdef NORMAL_MODEL
+NORMAL_MODEL(TWO_STAGE_HYSTERESIS,two_stage/hysteresis,20)
+#else
+#ifndef NORMAL_MODEL_TWO_STAGE_HYSTERESIS_H_
+#define NORMAL_MODEL_TWO_STAGE_HYSTERESIS_H_
+
+#include "contact_models.h"
+#include "normal_model_base.h"
+#include "global_properties.h"
+#include "atom.h"
+#include "error.h"
+#include "force.h"
+#include "neighbor.h"
+#include <cmath>
+
+namespace MODEL_PARAMS
+{
+  // inline, not static: pair and wall instances share one registry that compares these
+  // function pointers (docs: ENGINE.md).
+  inline MatrixProperty* createTwoStageK11(PropertyRegistry & registry, const char * caller, bool sanity_checks)
+  {
+    return createPerTypePairProperty(registry, "twoStageK11", caller, sanity_checks, 0., 1e300);
+  }
+  inline MatrixProperty* createTwoStageRatio(PropertyRegistry & registry, const char * caller, bool sanity_checks)
+  {
+    return createPerTypePairProperty(registry, "twoStageRatio", caller, sanity_checks, 0., 1e300);
+  }
+  inline MatrixProperty* createTwoStageF12(PropertyRegistry & registry, const char * caller, bool sanity_checks)
+  {
+    return createPerTypePairProperty(registry, "twoStageF12", caller, sanity_checks, 0., 1e300);
+  }
+}
+
+namespace LIGGGHTS {
+namespace ContactModels
+{
+  template<>
+  class NormalModel<TWO_STAGE_HYSTERESIS> : public NormalModelBase
+  {
+  public:
+    NormalModel(LAMMPS * lmp, IContactHistorySetup * hsetup, class ContactModelBase *) :
+      NormalModelBase(lmp, hsetup, NULL),
+      k11(NULL), ratio(NULL), f12(NULL), coeffRest(NULL)
+    {
+      // "0": a sign flag, not an initial value; the history starts at 0.
+      history_offset = hsetup->add_history_value("deltaMax", "0");
+    }
+
+    inline void registerSettings(Settings &) {}
+    inline void postSettings(IContactHistorySetup *, ContactModelBase *) {}
+
+    inline void connectToProperties(PropertyRegistry & registry)
+    {
+      registry.registerProperty("twoStageK11", &MODEL_PARAMS::createTwoStageK11);
+      registry.registerProperty("twoStageRatio", &MODEL_PARAMS::createTwoStageRatio);
+      registry.registerProperty("twoStageF12", &MODEL_PARAMS::createTwoStageF12);
+      registry.registerProperty("coeffRest", &MODEL_PARAMS::createCoeffRest);
+      registry.connect("twoStageK11", k11, "model two_stage/hysteresis");
+      registry.connect("twoStageRatio", ratio, "model two_stage/hysteresis");
+      registry.connect("twoStageF12", f12, "model two_stage/hysteresis");
+      registry.connect("coeffRest", coeffRest, "model two_stage/hysteresis");
+
+      const int max_type = registry.max_type();
+      for (int i = 1; i <= max_type; i++)
+        for (int j = 1; j <= max_type; j++) {
+          char message[256];
+          if (!(k11[i][j] > 0.) || !(ratio[i][j] > 0.) || !(f12[i][j] > 0.)) {
+            snprintf(message, sizeof message,
+                     "model two_stage/hysteresis: types %d-%d: twoStageK11 (%g N/m), twoStageRatio (%g) and "
+                     "twoStageF12 (%g N) must be > 0", i, j, k11[i][j], ratio[i][j], f12[i][j]);
+            error->all(FLERR, message);
+          }
+          if (!(coeffRest[i][j] > 0.) || coeffRest[i][j] > 1.) {
+            snprintf(message, sizeof message,
+                     "model two_stage/hysteresis: types %d-%d: coefficientRestitution (%g) must be in (0, 1]",
+                     i, j, coeffRest[i][j]);
+            error->all(FLERR, message);
+          }
+        }
+      if (force->cg_active())
+        error->cg(FLERR, "model two_stage/hysteresis");
+      // surfacesClose (which resets the history) is only called for a contact distance
+      // factor > 1.
+      neighbor->register_contact_dist_factor(1.01);
+    }
+
+    inline double stressStrainExponent() { return 1.; }
+
+    inline void surfacesIntersect(SurfacesIntersectData & sidata, ForceData & i_forces, ForceData & j_forces)
+    {
+      const int itype = sidata.itype;
+      const int jtype = sidata.jtype;
+      const double deltan = sidata.deltan;
+      const double e = coeffRest[itype][jtype];
+      const double k_11 = k11[itype][jtype];
+      const double k_12 = ratio[itype][jtype] * k_11;
+      const double k_21 = k_12 / (e * e);
+      const double k_22 = k_11 / (e * e);
+      const double f_12 = f12[itype][jtype];
+
+      if (sidata.contact_flags) *sidata.contact_flags |= CONTACT_NORMAL_MODEL;
+      double * const history = &sidata.contact_history[history_offset];
+      // The history advances only in real force passes (not in neighbour or energy passes).
+      if (sidata.computeflag && sidata.shearupdate && deltan > history[0]) history[0] = deltan;
+      const double deltaMax = deltan > history[0] ? deltan : history[0];
+
+      const double d12 = f_12 / k_11;
+      const double envelope_at_max = deltaMax <= d12 ? k_11 * deltaMax : f_12 + k_12 * (deltaMax - d12);
+      double fn;
+      if (deltan >= deltaMax) {
+        fn = envelope_at_max;
+      } else if (envelope_at_max <= f_12) {
+        fn = envelope_at_max - k_22 * (deltaMax - deltan);
+      } else {
+        const double upper = envelope_at_max - k_21 * (deltaMax - deltan);
+        if (upper >= f_12) {
+          fn = upper;
+        } else {
+          const double delta_a = deltaMax - (envelope_at_max - f_12) / k_21;
+          fn = f_12 - k_22 * (delta_a - deltan);
+        }
+      }
+      if (fn < 0.) fn = 0.;  // never attractive
+
+      // Tangential and rolling models read kn, kt, gamman, gammat: the current unloading
+      // stiffness and no damping (the hysteresis is the dissipation).
+      sidata.Fn = fn;
+      sidata.kn = deltan >= deltaMax ? (deltaMax <= d12 ? k_11 : k_12) : k_21;
+      sidata.kt = sidata.kn;
+      sidata.gamman = 0.;
+      sidata.gammat = 0.;
+
+      const double Fn = sidata.is_wall ? fn * sidata.area_ratio : fn;
+      i_forces.delta_F[0] += Fn * sidata.en[0];
+      i_forces.delta_F[1] += Fn * sidata.en[1];
+      i_forces.delta_F[2] += Fn * sidata.en[2];
+      if (!sidata.is_wall) {
+        j_forces.delta_F[0] -= Fn * sidata.en[0];
+        j_forces.delta_F[1] -= Fn * sidata.en[1];
+        j_forces.delta_F[2] -= Fn * sidata.en[2];
+      }
+#ifdef NONSPHERICAL_ACTIVE_FLAG
+      // For non-spherical particles the normal force acts at the contact point, not
+      // through the centre: add its torque.
+      if (sidata.is_non_spherical) {
+        const double force_i[3] = { Fn * sidata.en[0], Fn * sidata.en[1], Fn * sidata.en[2] };
+        double arm_i[3], torque_i[3];
+        vectorSubtract3D(sidata.contact_point, atom->x[sidata.i], arm_i);
+        vectorCross3D(arm_i, force_i, torque_i);
+        i_forces.delta_torque[0] += torque_i[0];
+        i_forces.delta_torque[1] += torque_i[1];
+        i_forces.delta_torque[2] += torque_i[2];
+        if (!sidata.is_wall) {
+          const double force_j[3] = { -force_i[0], -force_i[1], -force_i[2] };
+          double arm_j[3], torque_j[3];
+          vectorSubtract3D(sidata.contact_point, atom->x[sidata.j], arm_j);
+          vectorCross3D(arm_j, force_j, torque_j);
+          j_forces.delta_torque[0] += torque_j[0];
+          j_forces.delta_torque[1] += torque_j[1];
+          j_forces.delta_torque[2] += torque_j[2];
+        }
+      }
+#endif
+    }
+
+    inline void surfacesClose(SurfacesCloseData & scdata, ForceData &, ForceData &)
+    {
+      if (scdata.contact_flags) *scdata.contact_flags &= ~CONTACT_NORMAL_MODEL;
+      // Separated: no plastic memory into the next contact.
+      scdata.contact_history[history_offset] = 0.0;
+    }
+
+    void beginPass(SurfacesIntersectData &, ForceData &, ForceData &) {}
+    void endPass(SurfacesIntersectData &, ForceData &, ForceData &) {}
+
+  protected:
+    double ** k11;
+    double ** ratio;
+    double ** f12;
+    double ** coeffRest;
+    int history_offset;
+  };
+}
+}
+
+#endif // NORMAL_MODEL_TWO_STAGE_HYSTERESIS_H_
+#endif

@@ -1,0 +1,102 @@
+// Our LIGGGHTS model against the reference law (designer/contact): the real engine, small
+// and fast cases. The engine path comes from CMake; the inputs are in tests/engine/.
+
+#include <gtest/gtest.h>
+
+#include <array>
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "designer/contact/TwoStageHysteresis.hpp"
+
+namespace {
+
+using designer::contact::TwoStageContact;
+using designer::contact::TwoStageHysteresis;
+namespace fs = std::filesystem;
+
+// k11 1e4 N/m, r 8.09 (Table A1, PE-HD virgin), F12 0.05 N, e 0.87 (Table 2, PE-HD).
+constexpr double kK11 = 1e4, kRatio = 8.09, kF12 = 0.05, kE = 0.87;
+const TwoStageHysteresis kLaw = TwoStageHysteresis::from_restitution(kK11, kRatio, kF12, kE);
+
+// Runs an input with -var pairs in a fresh folder; returns the thermo rows with 3 numbers.
+std::vector<std::array<double, 3>> run_engine(const std::string& input, const std::string& vars,
+                                              const std::string& name) {
+  const fs::path dir = fs::temp_directory_path() / ("designer-engine-" + name);
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const std::string command = "cd '" + dir.string() +
+                              "' && '" DESIGNER_LIGGGHTS "' -in '" DESIGNER_SOURCE_DIR "/tests/engine/" + input + "' " +
+                              vars + " -log log.liggghts > screen.txt 2>&1";
+  EXPECT_EQ(std::system(command.c_str()), 0) << command;
+  std::ifstream log(dir / "log.liggghts");
+  std::vector<std::array<double, 3>> rows;
+  std::string line;
+  while (std::getline(log, line)) {
+    std::istringstream words(line);
+    std::array<double, 3> row{};
+    std::string extra;
+    if ((words >> row[0] >> row[1] >> row[2]) && !(words >> extra) &&
+        line.find_first_not_of(" 0123456789.e+-") == std::string::npos) {
+      rows.push_back(row);
+    }
+  }
+  return rows;
+}
+
+std::string law_vars() {
+  std::ostringstream vars;
+  vars << "-var k11 " << kK11 << " -var ratio " << kRatio << " -var f12 " << kF12 << " -var e " << kE;
+  return vars.str();
+}
+
+TEST(EngineVsReference, ForceOverlapCurveMatchesOverLoadUnloadAndReload) {
+  const auto rows = run_engine("press.in", law_vars(), "press");
+  ASSERT_GT(rows.size(), 5000u);
+  TwoStageContact reference(kLaw);
+  double largest = 0, worst = 0;
+  size_t compared = 0;
+  for (const auto& [step, z, force] : rows) {
+    const double delta = 0.002 - z;  // sphere radius minus height above the wall
+    const double expected = reference.update(delta);
+    largest = std::max(largest, expected);
+    if (expected > 0.01 * kF12) {
+      worst = std::max(worst, std::abs(force - expected) / expected);
+      ++compared;
+    } else {
+      EXPECT_NEAR(force, expected, 0.01 * kF12) << "step " << step;
+    }
+  }
+  EXPECT_GT(compared, 3000u);
+  EXPECT_GT(largest, 1.0);  // the reload went past the first maximum (~0.86 N)
+  EXPECT_LT(worst, 0.01) << "largest relative deviation from the reference law";
+}
+
+// Rebound over impact speed for the wall (mode 1) and a sphere pair (mode 2).
+void expect_restitution(int mode, const std::string& name) {
+  for (double speed : {0.05, 0.5, 2.0}) {
+    // About 200 steps per contact of the stiffest branch, and long enough to separate.
+    std::ostringstream vars;
+    vars << law_vars() << " -var mode " << mode << " -var v " << speed << " -var dt 2e-7 -var steps "
+         << static_cast<int>(std::ceil((2e-4 / speed + 1e-3) / 2e-7));
+    const auto rows = run_engine("impact.in", vars.str(), name + std::to_string(speed));
+    ASSERT_FALSE(rows.empty());
+    const auto& last = rows.back();
+    const double out = mode == 1 ? last[1] : last[2] - last[1];  // separation speed
+    EXPECT_NEAR(out / speed, kE, 0.01 * kE) << name << " at " << speed << " m/s";
+  }
+}
+
+TEST(EngineVsReference, SphereWallImpactsRestituteE) {
+  expect_restitution(1, "wall");
+}
+TEST(EngineVsReference, SphereSphereImpactsRestituteE) {
+  expect_restitution(2, "pair");
+}
+
+}  // namespace
