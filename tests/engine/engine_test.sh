@@ -17,17 +17,21 @@ doctor=$("$designer" doctor 2>&1) && grep -q "superquadrics: yes" <<<"$doctor" &
 DESIGNER_LIGGGHTS=/nonexistent "$designer" doctor > "$work/missing.txt" 2>&1
 [[ $? -eq 1 ]] && grep -q "NOT USABLE" "$work/missing.txt" && pass doctor_missing_engine || fail doctor_missing_engine
 
-engine=$(dirname "$designer")/liggghts-designer
-(cd "$work" && "$engine" -in "$source_dir/tests/engine/settle.in" -log log.liggghts > screen.txt 2>&1)
-status=$?
-[[ $status -eq 0 ]] && pass settle_runs || { fail "settle_runs (exit $status)"; tail -5 "$work/screen.txt"; }
-# Thermo rows: step atoms kinetic-energy.
-awk '$1 ~ /^[0-9]+$/ && NF == 3 {print}' "$work/log.liggghts" > "$work/thermo.txt"
-last_atoms=$(tail -1 "$work/thermo.txt" | awk '{print $2}')
-[[ "$last_atoms" == 300 ]] && pass no_lost_atoms || fail "no_lost_atoms (last row: $(tail -1 "$work/thermo.txt"))"
-# Settling: the final kinetic energy is below a tenth of the peak.
-awk '{ if ($3 > peak) peak = $3; last = $3 } END { exit !(peak > 0 && last < 0.1 * peak) }' "$work/thermo.txt" &&
-  pass energy_decays || { fail energy_decays; cat "$work/thermo.txt"; }
+engine=$(cd "$(dirname "$designer")" && pwd)/liggghts-designer
+for model in hertz two_stage/hysteresis; do
+  name=settle_${model//\//_}
+  mkdir -p "$work/$name"
+  (cd "$work/$name" && "$engine" -in "$source_dir/tests/engine/settle.in" -var model "$model" -log log.liggghts > screen.txt 2>&1)
+  status=$?
+  [[ $status -eq 0 ]] && pass "$name runs" || { fail "$name runs (exit $status)"; tail -5 "$work/$name/screen.txt"; }
+  # Thermo rows: step atoms kinetic-energy.
+  awk '$1 ~ /^[0-9]+$/ && NF == 3 {print}' "$work/$name/log.liggghts" > "$work/$name/thermo.txt"
+  last_atoms=$(tail -1 "$work/$name/thermo.txt" | awk '{print $2}')
+  [[ "$last_atoms" == 300 ]] && pass "$name no lost atoms" || fail "$name no lost atoms (last row: $(tail -1 "$work/$name/thermo.txt"))"
+  # Settling: the final kinetic energy is below a tenth of the peak, and no row is NaN.
+  awk '{ if ($3 > peak) peak = $3; last = $3; if ($3 != $3 + 0) bad = 1 } END { exit !(peak > 0 && last < 0.1 * peak && !bad) }' \
+    "$work/$name/thermo.txt" && pass "$name energy decays" || { fail "$name energy decays"; cat "$work/$name/thermo.txt"; }
+done
 
 echo "$passed passed, $failed failed"
 [[ $failed -eq 0 ]]
