@@ -24,9 +24,10 @@ namespace fs = std::filesystem;
 constexpr double kK11 = 1e4, kRatio = 8.09, kF12 = 0.05, kE = 0.87;
 const TwoStageHysteresis kLaw = TwoStageHysteresis::from_restitution(kK11, kRatio, kF12, kE);
 
-// Runs an input with -var pairs in a fresh folder; returns the thermo rows with 3 numbers.
-std::vector<std::array<double, 3>> run_engine(const std::string& input, const std::string& vars,
-                                              const std::string& name) {
+// Runs an input with -var pairs in a fresh folder; returns the thermo rows of `columns` numbers.
+template <size_t columns = 3>
+std::vector<std::array<double, columns>> run_engine(const std::string& input, const std::string& vars,
+                                                    const std::string& name) {
   const fs::path dir = fs::temp_directory_path() / ("designer-engine-" + name);
   fs::remove_all(dir);
   fs::create_directories(dir);
@@ -35,14 +36,15 @@ std::vector<std::array<double, 3>> run_engine(const std::string& input, const st
                               vars + " -log log.liggghts > screen.txt 2>&1";
   EXPECT_EQ(std::system(command.c_str()), 0) << command;
   std::ifstream log(dir / "log.liggghts");
-  std::vector<std::array<double, 3>> rows;
+  std::vector<std::array<double, columns>> rows;
   std::string line;
   while (std::getline(log, line)) {
     std::istringstream words(line);
-    std::array<double, 3> row{};
+    std::array<double, columns> row{};
     std::string extra;
-    if ((words >> row[0] >> row[1] >> row[2]) && !(words >> extra) &&
-        line.find_first_not_of(" 0123456789.e+-") == std::string::npos) {
+    bool complete = true;
+    for (auto& value : row) complete = complete && static_cast<bool>(words >> value);
+    if (complete && !(words >> extra) && line.find_first_not_of(" 0123456789.e+-") == std::string::npos) {
       rows.push_back(row);
     }
   }
@@ -97,6 +99,41 @@ TEST(EngineVsReference, SphereWallImpactsRestituteE) {
 }
 TEST(EngineVsReference, SphereSphereImpactsRestituteE) {
   expect_restitution(2, "pair");
+}
+
+// Superquadric platelets (regrind-like, 6 x 4 x 1.2 mm, blockiness 6/2), tilted so that the
+// normal force has a lever arm: columns step, vz1, vz2, fz1, translational and rotational energy.
+TEST(EngineVsReference, SuperquadricPairConservesMomentumAndNeverGainsEnergy) {
+  std::ostringstream vars;
+  vars << law_vars() << " -var mode 2 -var v 1.0 -var dt 2e-7 -var steps 40000 -var source " DESIGNER_SOURCE_DIR;
+  const auto rows = run_engine<6>("superquadric.in", vars.str(), "superquadric-pair");
+  ASSERT_GT(rows.size(), 3000u);
+  const double energy_before = rows.front()[4] + rows.front()[5];
+  bool collided = false;
+  for (const auto& row : rows) {
+    ASSERT_TRUE(std::isfinite(row[3]) && std::isfinite(row[4]) && std::isfinite(row[5])) << "step " << row[0];
+    EXPECT_NEAR(row[1] + row[2], 0.0, 1e-9) << "equal masses: momentum sum, step " << row[0];
+    EXPECT_LE(row[4] + row[5], energy_before * (1 + 1e-9)) << "step " << row[0];
+    collided = collided || row[1] < 0.5 - 1e-6;
+  }
+  EXPECT_TRUE(collided);
+  EXPECT_GE(rows.back()[2] - rows.back()[1], 0.0) << "they must separate, not stick";
+}
+
+TEST(EngineVsReference, SuperquadricMeshImpactIsRepulsiveAndFinite) {
+  std::ostringstream vars;
+  vars << law_vars() << " -var mode 1 -var v 1.0 -var dt 2e-7 -var steps 20000 -var source " DESIGNER_SOURCE_DIR;
+  const auto rows = run_engine<6>("superquadric.in", vars.str(), "superquadric-mesh");
+  ASSERT_GT(rows.size(), 1000u);
+  double largest_push = 0;
+  for (const auto& row : rows) {
+    ASSERT_TRUE(std::isfinite(row[3])) << "step " << row[0];
+    EXPECT_GE(row[3], -1e-9) << "the plate may only push up, step " << row[0];
+    largest_push = std::max(largest_push, row[3]);
+  }
+  EXPECT_GT(largest_push, 0.0) << "the platelet must have touched the plate";
+  EXPECT_GT(rows.back()[1], 0.0) << "it rebounds";
+  EXPECT_LT(rows.back()[1], 1.0) << "with less speed than it came in with";
 }
 
 }  // namespace
