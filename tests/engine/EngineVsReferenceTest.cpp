@@ -8,6 +8,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -57,26 +58,69 @@ std::string law_vars() {
   return vars.str();
 }
 
-TEST(EngineVsReference, ForceOverlapCurveMatchesOverLoadUnloadAndReload) {
-  const auto rows = run_engine("press.in", law_vars(), "press");
-  ASSERT_GT(rows.size(), 5000u);
-  TwoStageContact reference(kLaw);
+// press.in in the derived (e) or the explicit-unloading form.
+std::string press_vars(double k21 = 0, double k22 = 0) {
+  std::ostringstream vars;
+  vars << law_vars();
+  if (k21 > 0) {
+    vars << " -var unloading 'explicitUnloading on' -var k21 " << k21 << " -var k22 " << k22;
+  } else {
+    vars << " -var unloading '' -var k21 1 -var k22 1";
+  }
+  return vars.str();
+}
+
+// Replays press.in's overlaps through the reference law; returns the largest relative
+// deviation where the force is above 1 % of F12 (below, the absolute deviation is checked).
+double worst_deviation(const std::vector<std::array<double, 3>>& rows, const TwoStageHysteresis& law) {
+  TwoStageContact reference(law);
   double largest = 0, worst = 0;
   size_t compared = 0;
   for (const auto& [step, z, force] : rows) {
     const double delta = 0.002 - z;  // sphere radius minus height above the wall
     const double expected = reference.update(delta);
     largest = std::max(largest, expected);
-    if (expected > 0.01 * kF12) {
+    if (expected > 0.01 * law.f12) {
       worst = std::max(worst, std::abs(force - expected) / expected);
       ++compared;
     } else {
-      EXPECT_NEAR(force, expected, 0.01 * kF12) << "step " << step;
+      EXPECT_NEAR(force, expected, 0.01 * law.f12) << "step " << step;
     }
   }
   EXPECT_GT(compared, 3000u);
   EXPECT_GT(largest, 1.0);  // the reload went past the first maximum (~0.86 N)
-  EXPECT_LT(worst, 0.01) << "largest relative deviation from the reference law";
+  return worst;
+}
+
+TEST(EngineVsReference, ForceOverlapCurveMatchesOverLoadUnloadAndReload) {
+  const auto rows = run_engine("press.in", press_vars(), "press");
+  ASSERT_GT(rows.size(), 5000u);
+  EXPECT_LT(worst_deviation(rows, kLaw), 0.01) << "largest relative deviation from the reference law";
+}
+
+TEST(EngineVsReference, ExplicitUnloadingStiffnessesAreUsed) {
+  TwoStageHysteresis law = kLaw;
+  law.k21 = 1.5 * law.k12;  // stiffer than e implies: less is given back
+  law.k22 = 1.2 * law.k11;
+  const auto rows = run_engine("press.in", press_vars(law.k21, law.k22), "press-explicit");
+  ASSERT_GT(rows.size(), 5000u);
+  EXPECT_LT(worst_deviation(rows, law), 0.01);
+  EXPECT_GT(worst_deviation(rows, kLaw), 0.05) << "the explicit values must make a difference";
+}
+
+TEST(EngineVsReference, InconsistentExplicitUnloadingIsRejectedWithItsValues) {
+  const fs::path dir = fs::temp_directory_path() / "designer-engine-press-bad";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const std::string command = "cd '" + dir.string() +
+                              "' && '" DESIGNER_LIGGGHTS "' -in '" DESIGNER_SOURCE_DIR "/tests/engine/press.in' " +
+                              press_vars(0.5 * kLaw.k12, kLaw.k22) + " -log log.liggghts > screen.txt 2>&1";
+  EXPECT_NE(std::system(command.c_str()), 0);
+  std::ifstream screen(dir / "screen.txt");
+  const std::string text((std::istreambuf_iterator<char>(screen)), std::istreambuf_iterator<char>());
+  EXPECT_NE(text.find("ERROR: model two_stage/hysteresis: types 1-1: need twoStageK21 (40450 N/m) >= k12"),
+            std::string::npos)
+      << text.substr(text.size() > 600 ? text.size() - 600 : 0);
 }
 
 // Rebound over impact speed for the wall (mode 1) and a sphere pair (mode 2).

@@ -17,7 +17,9 @@
    Per type pair (fix property/global ... peratomtypepair n ...):
      twoStageK11   k11, N/m         twoStageRatio  r = k12/k11
      twoStageF12   F12, N           coefficientRestitution  e
-   Usage: pair_style gran model two_stage/hysteresis tangential history
+   With "explicitUnloading on" (for experiments) k21 and k22 are given instead of e:
+     twoStageK21   k21, N/m (>= k12)   twoStageK22   k22, N/m (>= k11)
+   Usage: pair_style gran model two_stage/hysteresis tangential history [explicitUnloading on]
 ------------------------------------------------------------------------- */
 
 #ifdef NORMAL_MODEL
@@ -51,6 +53,14 @@ namespace MODEL_PARAMS
   {
     return createPerTypePairProperty(registry, "twoStageF12", caller, sanity_checks, 0., 1e300);
   }
+  inline MatrixProperty* createTwoStageK21(PropertyRegistry & registry, const char * caller, bool sanity_checks)
+  {
+    return createPerTypePairProperty(registry, "twoStageK21", caller, sanity_checks, 0., 1e300);
+  }
+  inline MatrixProperty* createTwoStageK22(PropertyRegistry & registry, const char * caller, bool sanity_checks)
+  {
+    return createPerTypePairProperty(registry, "twoStageK22", caller, sanity_checks, 0., 1e300);
+  }
 }
 
 namespace LIGGGHTS {
@@ -62,13 +72,16 @@ namespace ContactModels
   public:
     NormalModel(LAMMPS * lmp, IContactHistorySetup * hsetup, class ContactModelBase *) :
       NormalModelBase(lmp, hsetup, NULL),
-      k11(NULL), ratio(NULL), f12(NULL), coeffRest(NULL)
+      k11(NULL), ratio(NULL), f12(NULL), coeffRest(NULL), k21(NULL), k22(NULL), explicit_unloading(false)
     {
       // "0": a sign flag, not an initial value; the history starts at 0.
       history_offset = hsetup->add_history_value("deltaMax", "0");
     }
 
-    inline void registerSettings(Settings &) {}
+    inline void registerSettings(Settings & settings)
+    {
+      settings.registerOnOff("explicitUnloading", explicit_unloading, false);
+    }
     inline void postSettings(IContactHistorySetup *, ContactModelBase *) {}
 
     inline void connectToProperties(PropertyRegistry & registry)
@@ -76,11 +89,18 @@ namespace ContactModels
       registry.registerProperty("twoStageK11", &MODEL_PARAMS::createTwoStageK11);
       registry.registerProperty("twoStageRatio", &MODEL_PARAMS::createTwoStageRatio);
       registry.registerProperty("twoStageF12", &MODEL_PARAMS::createTwoStageF12);
-      registry.registerProperty("coeffRest", &MODEL_PARAMS::createCoeffRest);
       registry.connect("twoStageK11", k11, "model two_stage/hysteresis");
       registry.connect("twoStageRatio", ratio, "model two_stage/hysteresis");
       registry.connect("twoStageF12", f12, "model two_stage/hysteresis");
-      registry.connect("coeffRest", coeffRest, "model two_stage/hysteresis");
+      if (explicit_unloading) {
+        registry.registerProperty("twoStageK21", &MODEL_PARAMS::createTwoStageK21);
+        registry.registerProperty("twoStageK22", &MODEL_PARAMS::createTwoStageK22);
+        registry.connect("twoStageK21", k21, "model two_stage/hysteresis explicitUnloading");
+        registry.connect("twoStageK22", k22, "model two_stage/hysteresis explicitUnloading");
+      } else {
+        registry.registerProperty("coeffRest", &MODEL_PARAMS::createCoeffRest);
+        registry.connect("coeffRest", coeffRest, "model two_stage/hysteresis");
+      }
 
       const int max_type = registry.max_type();
       for (int i = 1; i <= max_type; i++)
@@ -92,7 +112,17 @@ namespace ContactModels
                      "twoStageF12 (%g N) must be > 0", i, j, k11[i][j], ratio[i][j], f12[i][j]);
             error->all(FLERR, message);
           }
-          if (!(coeffRest[i][j] > 0.) || coeffRest[i][j] > 1.) {
+          if (explicit_unloading) {
+            // Unloading softer than loading would return more energy than it took.
+            const double k12 = ratio[i][j] * k11[i][j];
+            if (!(k21[i][j] >= k12) || !(k22[i][j] >= k11[i][j])) {
+              snprintf(message, sizeof message,
+                       "model two_stage/hysteresis: types %d-%d: need twoStageK21 (%g N/m) >= k12 = "
+                       "twoStageRatio x twoStageK11 (%g N/m) and twoStageK22 (%g N/m) >= twoStageK11 (%g N/m)",
+                       i, j, k21[i][j], k12, k22[i][j], k11[i][j]);
+              error->all(FLERR, message);
+            }
+          } else if (!(coeffRest[i][j] > 0.) || coeffRest[i][j] > 1.) {
             snprintf(message, sizeof message,
                      "model two_stage/hysteresis: types %d-%d: coefficientRestitution (%g) must be in (0, 1]",
                      i, j, coeffRest[i][j]);
@@ -113,11 +143,11 @@ namespace ContactModels
       const int itype = sidata.itype;
       const int jtype = sidata.jtype;
       const double deltan = sidata.deltan;
-      const double e = coeffRest[itype][jtype];
       const double k_11 = k11[itype][jtype];
       const double k_12 = ratio[itype][jtype] * k_11;
-      const double k_21 = k_12 / (e * e);
-      const double k_22 = k_11 / (e * e);
+      const double e2 = explicit_unloading ? 1. : coeffRest[itype][jtype] * coeffRest[itype][jtype];
+      const double k_21 = explicit_unloading ? k21[itype][jtype] : k_12 / e2;
+      const double k_22 = explicit_unloading ? k22[itype][jtype] : k_11 / e2;
       const double f_12 = f12[itype][jtype];
 
       if (sidata.contact_flags) *sidata.contact_flags |= CONTACT_NORMAL_MODEL;
@@ -200,6 +230,9 @@ namespace ContactModels
     double ** ratio;
     double ** f12;
     double ** coeffRest;
+    double ** k21;
+    double ** k22;
+    bool explicit_unloading;
     int history_offset;
   };
 }
