@@ -24,7 +24,10 @@ Runner add_doctor_command(CLI::App& app) {
     std::string models;
     for (const auto& model : info.normal_models) models += (models.empty() ? "" : " ") + model;
     fmt::print("normal models: {}\n", models.empty() ? "(none listed)" : models);
-    return info.has_superquadrics ? 0 : 1;
+    const bool ours = std::find(info.normal_models.begin(), info.normal_models.end(), "two_stage/hysteresis") !=
+                      info.normal_models.end();
+    fmt::print("our model:     {}\n", ours ? "yes (two_stage/hysteresis)" : "NO (not Debian's stock binary?)");
+    return info.has_superquadrics && ours ? 0 : 1;
   };
 }
 

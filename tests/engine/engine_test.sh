@@ -13,7 +13,12 @@ pass() { echo "ok   $1"; passed=$((passed + 1)); }
 fail() { echo "FAIL $1"; failed=$((failed + 1)); }
 
 doctor=$("$designer" doctor 2>&1) && grep -q "superquadrics: yes" <<<"$doctor" && grep -q "LIGGGHTS-PUBLIC 3.8.0" <<<"$doctor" &&
+  grep -q "our model:     yes" <<<"$doctor" &&
   pass doctor || { fail doctor; echo "$doctor"; }
+if command -v liggghts > /dev/null; then  # Debian's stock binary, if installed, lacks both
+  DESIGNER_LIGGGHTS=$(command -v liggghts) "$designer" doctor > "$work/stock.txt" 2>&1
+  [[ $? -eq 1 ]] && grep -q "our model:     NO" "$work/stock.txt" && pass doctor_stock_engine || fail doctor_stock_engine
+fi
 DESIGNER_LIGGGHTS=/nonexistent "$designer" doctor > "$work/missing.txt" 2>&1
 [[ $? -eq 1 ]] && grep -q "NOT USABLE" "$work/missing.txt" && pass doctor_missing_engine || fail doctor_missing_engine
 
