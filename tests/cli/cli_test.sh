@@ -4,10 +4,7 @@
 set -uo pipefail
 designer=$1
 source_dir=$2
-work=$(mktemp -d)
-trap 'rm -rf "$work"' EXIT
-passed=0
-failed=0
+source "$(dirname "$0")/../lib.sh"
 
 # expect <name> <exit code> <regex the output must match> -- <args...>
 expect() {
@@ -18,16 +15,15 @@ expect() {
   output=$("$designer" "$@" 2>&1)
   status=$?
   if [[ $status -ne $code ]]; then
-    echo "FAIL $name: exit $status, expected $code"; echo "$output" | head -20; failed=$((failed + 1)); return
+    fail "$name: exit $status, expected $code"; echo "$output" | head -20; return
   fi
   if ! grep -qE -- "$pattern" <<<"$output"; then
-    echo "FAIL $name: output does not match /$pattern/"; echo "$output" | head -20; failed=$((failed + 1)); return
+    fail "$name: output does not match /$pattern/"; echo "$output" | head -20; return
   fi
   if [[ $code -eq 2 ]] && compgen -G "$work/geom*" > /dev/null; then
-    echo "FAIL $name: bad input left files behind: $(ls "$work")"; failed=$((failed + 1)); rm -rf "$work"/geom*; return
+    fail "$name: bad input left files behind: $(ls "$work")"; rm -rf "$work"/geom*; return
   fi
-  echo "ok   $name"
-  passed=$((passed + 1))
+  pass "$name"
 }
 
 out="$work/geom"
@@ -83,16 +79,14 @@ expect export_ok 0 "wrote $out" -- export --study "$source_dir/sweeps/default.to
 for file in cad/barrel.step cad/screw.step cad/hopper.step meshes/barrel_bore.stl meshes/screw.stl \
   meshes/hopper_walls.stl meshes/outlet.stl meshes/insertion.stl meshes/barrel_bore.glb mesh_report.json \
   half_section.svg study.toml; do
-  if [[ -s "$out/$file" ]]; then passed=$((passed + 1)); else echo "FAIL export_ok: missing $file"; failed=$((failed + 1)); fi
+  if [[ -s "$out/$file" ]]; then pass "export_ok: $file"; else fail "export_ok: missing $file"; fi
 done
 if head -c 5 "$out/meshes/screw.stl" | grep -q solid && grep -q '"passed": true' "$out/mesh_report.json" &&
   grep -q "ISO-10303-21" "$out/cad/barrel.step" && ! grep -q "$work" "$out/cad/barrel.step" &&
   grep -q "d_z_max_mm = 50" "$out/study.toml" && grep -q "<svg" "$out/half_section.svg"; then
-  passed=$((passed + 1))
+  pass "export_ok: file contents"
 else
-  echo "FAIL export_ok: file contents"; failed=$((failed + 1))
+  fail "export_ok: file contents"
 fi
 rm -rf "$out"
-
-echo "$passed passed, $failed failed"
-[[ $failed -eq 0 ]]
+finish

@@ -5,12 +5,7 @@
 set -uo pipefail
 designer=$1
 source_dir=$2
-work=$(mktemp -d)
-trap 'rm -rf "$work"' EXIT
-passed=0
-failed=0
-pass() { echo "ok   $1"; passed=$((passed + 1)); }
-fail() { echo "FAIL $1"; failed=$((failed + 1)); }
+source "$(dirname "$0")/../lib.sh"
 
 doctor=$("$designer" doctor 2>&1) && grep -q "superquadrics: yes" <<<"$doctor" && grep -q "LIGGGHTS-PUBLIC 3.8.0" <<<"$doctor" &&
   grep -q "our model:     yes" <<<"$doctor" &&
@@ -38,5 +33,4 @@ for model in hertz two_stage/hysteresis; do
     "$work/$name/thermo.txt" && pass "$name energy decays" || { fail "$name energy decays"; cat "$work/$name/thermo.txt"; }
 done
 
-echo "$passed passed, $failed failed"
-[[ $failed -eq 0 ]]
+finish

@@ -55,13 +55,11 @@ std::vector<Case> corner_cases() {
     s.barrel.grooves.width = 3e-3;
   });
   add("one_groove", [](auto& s) { s.barrel.grooves.count = 1; });
-  add("grooves_to_the_outlet", [](auto& s) {
-    s.barrel.length = params::groove_end(s.barrel);
-    s.screw.length = s.barrel.length;
-  });
-  // shorter() must not undo the last case's point: the grooves reach the end.
-  cases.back().spec.barrel.length = params::groove_end(cases.back().spec.barrel);
-  cases.back().spec.screw.length = cases.back().spec.barrel.length;
+  // Grooves that run out at the outlet: the barrel ends exactly where they do.
+  params::FeedZoneSpec to_outlet;
+  to_outlet.barrel.length = params::groove_end(to_outlet.barrel);
+  to_outlet.screw.length = to_outlet.barrel.length;
+  cases.push_back({"grooves_to_the_outlet", to_outlet});
   return cases;
 }
 
