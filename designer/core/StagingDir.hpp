@@ -15,7 +15,6 @@ class StagingDir {
   StagingDir& operator=(const StagingDir&) = delete;
 
   [[nodiscard]] const std::filesystem::path& path() const noexcept { return staging_; }
-  [[nodiscard]] const std::filesystem::path& destination() const noexcept { return destination_; }
 
   /// Replaces `destination` by the staged folder. The old folder, if any, is moved aside
   /// first and removed only after the rename succeeded.

@@ -76,9 +76,6 @@ std::string_view format_name(MeshFormat format) {
 std::string_view extension(MeshFormat format) {
   return info(format).extension;
 }
-double file_unit(MeshFormat format) {
-  return info(format).unit;
-}
 
 void write_mesh(const TriangleMesh& mesh, MeshFormat format, const std::string& name,
                 const std::filesystem::path& path) {

@@ -19,8 +19,6 @@ enum class MeshFormat { stl, obj, ply, gltf, glb, threemf };
 [[nodiscard]] std::string_view format_name(MeshFormat format);
 /// File extension including the dot.
 [[nodiscard]] std::string_view extension(MeshFormat format);
-/// Length of one file unit in metres (1e-3 for mm, 1 for glTF).
-[[nodiscard]] double file_unit(MeshFormat format);
 
 /// Writes the mesh in `format`; `name` becomes the solid/mesh name inside the file.
 /// Throws std::runtime_error naming the file on failure.

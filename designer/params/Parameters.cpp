@@ -98,19 +98,6 @@ const ParameterInfo* find_parameter(std::string_view key) {
   return nullptr;
 }
 
-std::string_view unit_of(ParameterType type) {
-  switch (type) {
-    case ParameterType::length_mm:
-      return "mm";
-    case ParameterType::angle_deg:
-      return "deg";
-    case ParameterType::count:
-    case ParameterType::flag:
-      return "";
-  }
-  return "";
-}
-
 std::string format_value(const ParameterInfo& info, double value) {
   switch (info.type) {
     case ParameterType::flag:

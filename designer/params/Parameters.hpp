@@ -30,9 +30,6 @@ struct ParameterInfo {
 /// The parameter with this key, or nullptr.
 [[nodiscard]] const ParameterInfo* find_parameter(std::string_view key);
 
-/// "mm", "deg" or "" (counts and flags).
-[[nodiscard]] std::string_view unit_of(ParameterType type);
-
 /// The value as it is written in a study file ("35", "true").
 [[nodiscard]] std::string format_value(const ParameterInfo& info, double value);
 

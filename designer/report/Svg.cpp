@@ -30,10 +30,6 @@ void Svg::text(double x, double y, const std::string& content, const std::string
                        style, transform, xml_escape(content));
 }
 
-void Svg::raw(const std::string& element) {
-  body_ += element + "\n";
-}
-
 std::string Svg::str() const {
   return fmt::format(
       "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n"

@@ -18,7 +18,6 @@ class Svg {
   /// anchor: "start", "middle" or "end"
   void text(double x, double y, const std::string& content, const std::string& style,
             const std::string& anchor = "start", double rotate_deg = 0);
-  void raw(const std::string& element);  ///< e.g. <defs>
 
   [[nodiscard]] std::string str() const;
 
