@@ -196,20 +196,10 @@ namespace ContactModels
       // through the centre: add its torque.
       if (sidata.is_non_spherical) {
         const double force_i[3] = { Fn * sidata.en[0], Fn * sidata.en[1], Fn * sidata.en[2] };
-        double arm_i[3], torque_i[3];
-        vectorSubtract3D(sidata.contact_point, atom->x[sidata.i], arm_i);
-        vectorCross3D(arm_i, force_i, torque_i);
-        i_forces.delta_torque[0] += torque_i[0];
-        i_forces.delta_torque[1] += torque_i[1];
-        i_forces.delta_torque[2] += torque_i[2];
+        add_torque(sidata.contact_point, atom->x[sidata.i], force_i, i_forces.delta_torque);
         if (!sidata.is_wall) {
           const double force_j[3] = { -force_i[0], -force_i[1], -force_i[2] };
-          double arm_j[3], torque_j[3];
-          vectorSubtract3D(sidata.contact_point, atom->x[sidata.j], arm_j);
-          vectorCross3D(arm_j, force_j, torque_j);
-          j_forces.delta_torque[0] += torque_j[0];
-          j_forces.delta_torque[1] += torque_j[1];
-          j_forces.delta_torque[2] += torque_j[2];
+          add_torque(sidata.contact_point, atom->x[sidata.j], force_j, j_forces.delta_torque);
         }
       }
 #endif
@@ -226,6 +216,18 @@ namespace ContactModels
     void endPass(SurfacesIntersectData &, ForceData &, ForceData &) {}
 
   protected:
+    // torque += (contact point - centre) x force
+    static inline void add_torque(const double * contact, const double * centre, const double * force,
+                                  double * torque)
+    {
+      double arm[3], moment[3];
+      vectorSubtract3D(contact, centre, arm);
+      vectorCross3D(arm, force, moment);
+      torque[0] += moment[0];
+      torque[1] += moment[1];
+      torque[2] += moment[2];
+    }
+
     double ** k11;
     double ** ratio;
     double ** f12;
