@@ -135,7 +135,7 @@ TEST_P(FeedZoneMeshes, AreClosedCleanAndMatchTheCadAndTheClosedForm) {
     }
     if (m.name == "screw") {
       EXPECT_NEAR(*m.volume / geometry::screw_volume(spec), 1.0, mesh::kVolumeTolerance);
-      EXPECT_LE(std::hypot(m.bbox_max[0], 0.0), params::screw_tip_diameter(spec) / 2 + 1e-9);
+      EXPECT_LE(m.bbox_max[0], params::screw_tip_diameter(spec) / 2 + 1e-9);
     }
   }
   EXPECT_EQ(names, (std::vector<std::string>{"bore_solid", "barrel_bore", "hopper_solid", "hopper_walls", "outlet",

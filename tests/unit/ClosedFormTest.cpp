@@ -56,7 +56,7 @@ TEST(ClosedForm, BarrelIsTubeMinusBore) {
               1e-12);
 }
 
-TEST(ClosedForm, ScrewWithoutFlightDepthIsACylinderPlusFlights) {
+TEST(ClosedForm, ScrewIsTheRootPlusOneSweptVolumePerFlight) {
   params::FeedZoneSpec spec;
   const double r_root = 0.0125;
   const double core = pi * r_root * r_root * spec.screw.length;
