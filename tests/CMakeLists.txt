@@ -4,9 +4,11 @@ include(GoogleTest)
 
 # Unit tests: params, closed forms, mesh checks and files, workers.
 add_executable(designer_unit_tests
-  unit/ParamsTest.cpp unit/RangeTest.cpp unit/ClosedFormTest.cpp unit/MeshTest.cpp unit/WorkersTest.cpp unit/EngineTest.cpp unit/ContactTest.cpp)
+  unit/ParamsTest.cpp unit/RangeTest.cpp unit/ClosedFormTest.cpp unit/MeshTest.cpp unit/WorkersTest.cpp unit/EngineTest.cpp unit/ContactTest.cpp
+  unit/MaterialsTest.cpp unit/OptimizeTest.cpp unit/CalibrationCurveTest.cpp unit/DemCaseTest.cpp)
 target_link_libraries(designer_unit_tests PRIVATE designer::params designer::geometry designer::mesh
-                                                  designer::dem designer::contact designer::core GTest::gtest_main)
+                                                  designer::dem designer::contact designer::core designer::materials
+                                                  designer::optimize designer::calibrate GTest::gtest_main)
 target_compile_definitions(designer_unit_tests PRIVATE DESIGNER_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 gtest_discover_tests(designer_unit_tests TEST_PREFIX "unit.")
 
@@ -34,3 +36,7 @@ add_test(NAME engine COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/engine/engine_test.sh $
 
 # Style: clang-format must leave every source unchanged.
 add_test(NAME format COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/check_format.sh ${PROJECT_SOURCE_DIR})
+
+# Calibration with the real engine at smoke fidelity, and the runner's failure handling.
+add_test(NAME calibrate COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/calibrate/calibrate_test.sh $<TARGET_FILE:designer>
+                                ${PROJECT_SOURCE_DIR})

@@ -13,5 +13,7 @@ Runner add_export_command(CLI::App& app);
 Runner add_bench_command(CLI::App& app);
 Runner add_params_command(CLI::App& app);
 Runner add_doctor_command(CLI::App& app);
+Runner add_materials_command(CLI::App& app);
+Runner add_calibrate_command(CLI::App& app);
 
 }  // namespace designer::cli

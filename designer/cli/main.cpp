@@ -25,6 +25,8 @@ int main(int argc, char** argv) {
   add(designer::cli::add_params_command);
   add(designer::cli::add_bench_command);
   add(designer::cli::add_doctor_command);
+  add(designer::cli::add_materials_command);
+  add(designer::cli::add_calibrate_command);
 
   try {
     app.parse(argc, argv);

@@ -1,3 +1,3 @@
 designer_module(core
-  SOURCES Error.cpp StagingDir.cpp Workers.cpp Text.cpp
+  SOURCES Error.cpp StagingDir.cpp Workers.cpp Text.cpp Interrupt.cpp Hash.cpp
   PUBLIC_DEPS fmt::fmt)

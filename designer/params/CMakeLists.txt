@@ -1,4 +1,4 @@
 designer_module(params
-  SOURCES FeedZoneSpec.cpp Parameters.cpp Validate.cpp StudyFile.cpp Range.cpp
+  SOURCES FeedZoneSpec.cpp Parameters.cpp Validate.cpp StudyFile.cpp Range.cpp Fidelity.cpp
   PUBLIC_DEPS designer::core
   PRIVATE_DEPS tomlplusplus::tomlplusplus)

@@ -1,0 +1,496 @@
+#include "designer/calibrate/Calibration.hpp"
+
+#include <fmt/format.h>
+
+#include <unistd.h>
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <ctime>
+#include <fstream>
+#include <limits>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <numbers>
+#include <sstream>
+
+#include "designer/core/Error.hpp"
+#include "designer/core/Hash.hpp"
+#include "designer/core/Interrupt.hpp"
+#include "designer/core/Text.hpp"
+#include "designer/dem/MaterialBlock.hpp"
+#include "designer/dem/Table.hpp"
+#include "designer/geometry/TestVessels.hpp"
+#include "designer/optimize/Minimize.hpp"
+
+namespace designer::calibrate {
+namespace {
+
+namespace fs = std::filesystem;
+using materials::Material;
+using materials::Shape;
+
+constexpr double kGravity = 9.81;
+// The standards' vessels [paper §2.3 and DIN EN ISO 60; docs/physics.md §5].
+constexpr double kCompressionCupRadius = 22.5e-3;  // Ø45 mm (P3 = 300 bar on it)
+constexpr double kCompressionCharge = 40e-3;       // kg
+constexpr double kCompressionForceMax = 20e3;      // N
+constexpr double kBulkCupVolume = 100e-6;          // m³
+constexpr double kBulkCupDepth = 51e-3;            // m
+// insert/pack places particles at random up to this volume fraction (0.35 is out of reach).
+constexpr double kPackFraction = 0.25;
+// Speed of a particle after the 25 mm free fall from the funnel of DIN EN ISO 60, m/s.
+const double kPourSpeed = std::sqrt(2.0 * kGravity * 25e-3);
+// Rows of press.txt are averages over this many steps.
+constexpr int kChunk = 200;
+
+std::string shape_tag(Shape shape) {
+  return std::string(materials::shape_name(shape));
+}
+
+std::string run_tag(const Context& c) {
+  return fmt::format("{}-{}", shape_tag(c.shape), params::fidelity_name(c.settings.fidelity));
+}
+
+void say(const Context& c, const std::string& line) {
+  if (c.say) c.say(line);
+}
+
+// A run that failed is a DesignError with the runner's reason and where its log is.
+void require_ok(const dem::RunResult& r, const std::string& what) {
+  if (r.status == dem::RunStatus::interrupted) throw core::Interrupted{};
+  if (!r.ok()) {
+    throw core::DesignError(
+        fmt::format("{} failed ({}): {}; log in {}", what, dem::status_name(r.status), r.message, r.folder.string()));
+  }
+}
+
+std::map<std::string, double> read_key_values(const fs::path& path) {
+  std::ifstream in(path);
+  std::map<std::string, double> out;
+  std::string key;
+  double value = 0;
+  while (in >> key >> value) out[key] = value;
+  return out;
+}
+
+struct Vessel {
+  double cup_radius = 0;
+  double charge = 0;  ///< kg, real
+};
+
+// The variables and blocks every calibration case shares (templates/common_setup.in).
+dem::CaseWriter common_case(const std::string& template_name, const Material& m, const Context& c, int seed,
+                            const Vessel& v, double& settle_time) {
+  const auto& s = c.settings;
+  const bool sq = c.shape == Shape::superquadric;
+  const double r_max = dem::largest_radius(m, c.shape);
+  const double dt = s.dt_fraction * materials::contact_time(m, s.mass_scale);
+  const double fill_radius = v.cup_radius - r_max - 0.5e-3;
+  const double fill_bottom = r_max + 0.5e-3;
+  const double fill_height =
+      v.charge / m.solid.density / kPackFraction / (std::numbers::pi * fill_radius * fill_radius);
+  const double fill_top = fill_bottom + fill_height;
+  // Fall from the top of the charge at the pouring speed, then time to come to rest.
+  settle_time = fill_top / kPourSpeed + 0.2;
+  const double drag = materials::mean_particle_mass(m) * s.mass_scale * kGravity / kPourSpeed;
+  const int settle_steps = kChunk * static_cast<int>(std::ceil(settle_time / dt / kChunk));
+
+  dem::CaseWriter w(template_name);
+  w.file("common_setup.in", dem::templates_folder() / "common_setup.in");
+  w.text("atom_style", sq ? "superquadric" : "granular", "particle shape");
+  w.text("integrator", sq ? "nve/superquadric integration_scheme 1" : "nve/sphere", "time integration");
+  w.text("surface", sq ? "surface superquadric" : "", "contact detection option of pair and walls");
+  w.number("cup_radius", v.cup_radius, "m, inner radius of the cup");
+  w.number("box_half", v.cup_radius + 2e-3, "m, half width of the simulation box");
+  w.number("box_top", fill_top + 4 * r_max + 0.01, "m, top of the simulation box");
+  w.number("skin", 0.5 * r_max, "m, neighbour skin (half the largest bounding radius)");
+  w.number("dt", dt,
+           fmt::format("s, {} x contact time at mass scale {}", core::format_number(s.dt_fraction),
+                       core::format_number(s.mass_scale)));
+  w.number("fill_radius", fill_radius, "m, radius of the pouring region");
+  w.number("fill_bottom", fill_bottom, "m");
+  w.number("fill_top", fill_top, fmt::format("m, charge placed at volume fraction {}", kPackFraction));
+  w.number("fill_mass", v.charge * s.mass_scale,
+           fmt::format("kg, charge {} kg x mass scale", core::format_number(v.charge)));
+  w.number("settle_steps", settle_steps,
+           fmt::format("steps, {} s to fall and come to rest", core::format_number(settle_time)));
+  w.number("pour_speed", kPourSpeed, "m/s, fall speed of the pour (DIN EN ISO 60: 25 mm drop)");
+  w.number("drag_gamma", drag, "kg/s, drag m·g/v of the mean particle while pouring");
+  w.number("thermo_every", 25 * kChunk, "steps between log lines");
+  w.number("chunk", kChunk, "steps per recorded row / force check");
+  w.number("seed_insert", dem::seed_prime(100 * seed + 70), "random placement seed (prime > 10000)");
+  w.block("materials.in", dem::material_block(m, {c.shape, s.mass_scale, seed}));
+  return w;
+}
+
+fs::path case_folder(const Context& c, const Material& m, const std::string& test, const dem::CaseWriter& w) {
+  return c.out / m.name / fmt::format("{}-{}", test, run_tag(c)) / core::content_hash(w.fingerprint());
+}
+
+double interpolate(const Curve& c, double x) {
+  if (c.travel.empty()) return 0;
+  if (x <= c.travel.front()) return c.force.front();
+  const size_t n = c.travel.size();
+  if (x >= c.travel.back()) {
+    // Continue with the slope of the last tenth of the curve (never downwards).
+    const size_t k = n > 10 ? n - n / 10 - 1 : 0;
+    const double dx = c.travel.back() - c.travel[k];
+    const double slope = dx > 0 ? std::max(0.0, (c.force.back() - c.force[k]) / dx) : 0.0;
+    return c.force.back() + slope * (x - c.travel.back());
+  }
+  const auto it = std::upper_bound(c.travel.begin(), c.travel.end(), x);
+  const size_t j = static_cast<size_t>(it - c.travel.begin());
+  const double t = (x - c.travel[j - 1]) / (c.travel[j] - c.travel[j - 1]);
+  return c.force[j - 1] + t * (c.force[j] - c.force[j - 1]);
+}
+
+std::string today() {
+  const std::time_t now = std::time(nullptr);
+  std::tm tm{};
+  gmtime_r(&now, &tm);
+  char text[16];
+  std::strftime(text, sizeof text, "%Y-%m-%d", &tm);
+  return text;
+}
+
+}  // namespace
+
+Settings settings_for(params::Fidelity fidelity) {
+  Settings s;
+  s.fidelity = fidelity;
+  switch (fidelity) {
+    case params::Fidelity::smoke:
+      // Half-size cups (a quarter of the charge), heavier particles, a quick die: seconds.
+      s.vessel_scale = 0.5;
+      s.mass_scale = 300;
+      s.die_speed = 0.2;
+      s.bulk_density_seeds = 2;
+      s.fit_evaluations = 6;
+      break;
+    case params::Fidelity::fast:
+      s.vessel_scale = 1;
+      s.mass_scale = 100;
+      s.die_speed = 0.1;
+      s.bulk_density_seeds = 3;
+      s.fit_evaluations = 20;
+      break;
+    case params::Fidelity::paper:
+      s.vessel_scale = 1;
+      s.mass_scale = 1;
+      s.die_speed = 0.02;
+      s.bulk_density_seeds = 5;
+      s.fit_evaluations = 40;
+      break;
+  }
+  return s;
+}
+
+BulkDensityResult bulk_density(const Material& m, const Context& c) {
+  const double scale = c.settings.vessel_scale;
+  const double depth = kBulkCupDepth * scale;
+  const double volume = kBulkCupVolume * scale * scale * scale;
+  // Overfill: 40 % more than the cup holds at the material's estimated bulk density.
+  const Vessel v{std::sqrt(kBulkCupVolume / kBulkCupDepth / std::numbers::pi) * scale,
+                 1.4 * volume * m.bulk_density_estimate};
+  BulkDensityResult result;
+  for (int seed = 1; seed <= c.settings.bulk_density_seeds; ++seed) {
+    double settle = 0;
+    auto w = common_case("bulk_density.in", m, c, seed, v, settle);
+    w.number("cup_depth", depth, "m, the rim: everything above is struck off");
+    const fs::path folder = case_folder(c, m, "bulk-density", w);
+    say(c, fmt::format("bulk density {} {} seed {}: {}", m.name, run_tag(c), seed, folder.string()));
+    const auto r = dem::run_case(w, folder, c.run);
+    require_ok(r, fmt::format("bulk-density run of {} (seed {})", m.name, seed));
+    const auto values = read_key_values(r.folder / "fill.txt");
+    const double inserted = values.count("inserted_kg") ? values.at("inserted_kg") : 0;
+    if (inserted < 0.99 * v.charge * c.settings.mass_scale) {
+      throw core::DesignError(fmt::format("bulk-density run of {}: only {:.3g} of {:.3g} kg could be poured; see {}",
+                                          m.name, inserted, v.charge * c.settings.mass_scale, r.folder.string()));
+    }
+    if (values.at("heap_top_m") < depth) {
+      throw core::DesignError(
+          fmt::format("bulk-density run of {}: the cup was not overfilled (heap top {:.4g} m "
+                      "below the rim {:.4g} m); the bulk density estimate of the material file is "
+                      "too low",
+                      m.name, values.at("heap_top_m"), depth));
+    }
+    const double rho = values.at("retained_kg") / c.settings.mass_scale / volume;
+    result.per_seed.push_back(rho);
+    result.particles.push_back(static_cast<int>(values.at("particles")));
+    result.folders.push_back(r.folder);
+    say(c, fmt::format("  {:.4f} g/cm3 ({} particles, {:.1f} s{})", rho / 1e3, result.particles.back(), r.wall_s,
+                       r.reused ? ", re-used" : ""));
+  }
+  double sum = 0;
+  for (double x : result.per_seed) sum += x;
+  result.mean = sum / static_cast<double>(result.per_seed.size());
+  double sq = 0;
+  for (double x : result.per_seed) sq += (x - result.mean) * (x - result.mean);
+  result.spread = result.per_seed.size() > 1 ? std::sqrt(sq / static_cast<double>(result.per_seed.size() - 1)) : 0;
+  return result;
+}
+
+CompressionResult compression(const Material& m, const Context& c, int seed) {
+  const double scale = c.settings.vessel_scale;
+  const double area_ratio = scale * scale;
+  const Vessel v{kCompressionCupRadius * scale, kCompressionCharge * area_ratio};
+  const auto target = target_curve(m);
+  const double travel_max = 1.6 * target.travel.back();
+
+  // The die: a disk 0.25 mm smaller than the cup, meshed once per size.
+  const double die_radius = v.cup_radius - 0.25e-3;
+  const fs::path die = c.out / "vessels" / fmt::format("die-{}um.stl", std::lround(die_radius * 1e6));
+  if (!fs::exists(die)) {
+    fs::create_directories(die.parent_path());
+    const fs::path partial = die.string() + fmt::format(".partial-{}", ::getpid());
+    (void)geometry::export_die(die_radius, 7e-3 * scale, partial);
+    fs::rename(partial, die);
+  }
+
+  double settle = 0;
+  auto w = common_case("compression.in", m, c, seed, v, settle);
+  const double threshold = 0.01 * m.p12.force * area_ratio;  // first contact: 1 % of the knee force
+  w.file("die.stl", die);
+  w.number("die_gap", dem::largest_radius(m, c.shape) + 0.5e-3, "m, die start above the highest particle centre");
+  w.number("die_speed", c.settings.die_speed, "m/s, pressing speed");
+  w.number("approach_speed", 5 * c.settings.die_speed, "m/s, until the die touches the bed");
+  w.number("contact_force", 0.5 * threshold, "N, the die touches the bed");
+  w.number("force_max", kCompressionForceMax * area_ratio, "N, 20 kN on the standard cup, scaled by area");
+  w.number("travel_max", travel_max, "m, stop pressing after this travel");
+  const fs::path folder = case_folder(c, m, "compression", w);
+  say(c, fmt::format("compression {} {} k11 {:.4g} N/m F12 {:.4g} N: {}", m.name, run_tag(c), m.particle.k11,
+                     m.particle.f12, folder.string()));
+  const auto r = dem::run_case(w, folder, c.run);
+  require_ok(r, fmt::format("compression run of {}", m.name));
+
+  const auto table = dem::read_table(r.folder / "press.txt");
+  const auto& z = table.column("z_die_m");
+  const auto& f = table.column("force_n");
+  CompressionResult result;
+  result.folder = r.folder;
+  result.wall_s = r.wall_s;
+  result.charge_mass = read_key_values(r.folder / "fill.txt")["inserted_kg"] / c.settings.mass_scale;
+  // Travel origin: where the die force first reaches the threshold (interpolated).
+  size_t first = 0;
+  while (first < f.size() && f[first] < threshold) ++first;
+  if (first == f.size()) {
+    throw core::DesignError(
+        fmt::format("compression run of {}: the die never pressed the bed (max force {:.3g} N); "
+                    "see {}",
+                    m.name, f.empty() ? 0.0 : *std::max_element(f.begin(), f.end()), r.folder.string()));
+  }
+  // (Row 0 already over it: the die touched within its first chunk; take that row.)
+  const double t = first == 0 ? 0.0 : (threshold - f[first - 1]) / (f[first] - f[first - 1]);
+  const double z_contact = first == 0 ? z[0] : z[first - 1] + t * (z[first] - z[first - 1]);
+  result.bed_height = z_contact;
+  result.curve.travel.push_back(0);
+  result.curve.force.push_back(threshold / area_ratio);
+  for (size_t i = first; i < z.size(); ++i) {
+    const double travel = z_contact - z[i];
+    if (travel <= result.curve.travel.back()) continue;
+    result.curve.travel.push_back(travel);
+    result.curve.force.push_back(f[i] / area_ratio);
+  }
+  say(c, fmt::format("  to {:.0f} N at {:.2f} mm travel ({:.1f} s{})", result.curve.force.back(),
+                     result.curve.travel.back() * 1e3, r.wall_s, r.reused ? ", re-used" : ""));
+  return result;
+}
+
+Curve target_curve(const Material& m, double force_max, int samples) {
+  // Bilinear: origin → P12, then the line through P12 and P3, up to force_max.
+  const double s1 = m.p12.force / m.p12.travel;
+  const double s2 = (m.p3.force - m.p12.force) / (m.p3.travel - m.p12.travel);
+  const double x_end = force_max <= m.p12.force ? force_max / s1 : m.p12.travel + (force_max - m.p12.force) / s2;
+  Curve c;
+  for (int i = 0; i < samples; ++i) {
+    const double x = x_end * i / (samples - 1);
+    c.travel.push_back(x);
+    c.force.push_back(x <= m.p12.travel ? s1 * x : m.p12.force + s2 * (x - m.p12.travel));
+  }
+  return c;
+}
+
+double curve_error(const Curve& simulated, const Curve& target) {
+  double diff = 0, norm = 0;
+  for (size_t i = 0; i < target.travel.size(); ++i) {
+    const double d = interpolate(simulated, target.travel[i]) - target.force[i];
+    diff += d * d;
+    norm += target.force[i] * target.force[i];
+  }
+  return norm > 0 ? std::sqrt(diff / norm) : 0;
+}
+
+materials::CurvePoint fitted_knee(const Curve& c) {
+  // Least squares of F = s1·x below the knee and F = F_k + s2·(x − x_k) above it, over
+  // candidate knees at the curve's points; the best candidate wins.
+  materials::CurvePoint best{};
+  double best_sse = std::numeric_limits<double>::infinity();
+  const size_t n = c.travel.size();
+  for (size_t k = 2; k + 2 < n; ++k) {
+    const double xk = c.travel[k];
+    double sxx = 0, sxy = 0;
+    for (size_t i = 0; i <= k; ++i) sxx += c.travel[i] * c.travel[i], sxy += c.travel[i] * c.force[i];
+    const double s1 = sxy / sxx;
+    const double fk = s1 * xk;
+    double uu = 0, uv = 0;
+    for (size_t i = k; i < n; ++i) {
+      const double u = c.travel[i] - xk;
+      uu += u * u, uv += u * (c.force[i] - fk);
+    }
+    const double s2 = uu > 0 ? uv / uu : 0;
+    double sse = 0;
+    for (size_t i = 0; i < n; ++i) {
+      const double x = c.travel[i];
+      const double model = x <= xk ? s1 * x : fk + s2 * (x - xk);
+      sse += (c.force[i] - model) * (c.force[i] - model);
+    }
+    if (sse < best_sse) best_sse = sse, best = {xk, fk};
+  }
+  return best;
+}
+
+Curve read_curve_csv(const fs::path& path) {
+  const std::string text = core::read_text_file(path, "measured curve (CSV: travel mm, force N)");
+  Curve c;
+  std::istringstream lines(text);
+  std::string line;
+  int number = 0;
+  while (std::getline(lines, line)) {
+    ++number;
+    std::replace(line.begin(), line.end(), ',', ' ');
+    std::replace(line.begin(), line.end(), ';', ' ');
+    std::istringstream words(line);
+    double x = 0, f = 0;
+    if (!(words >> x >> f)) {
+      if (number == 1) continue;  // header
+      if (line.find_first_not_of(" \t\r") == std::string::npos) continue;
+      throw core::InputError(fmt::format("{}:{}", path.string(), number), "expected two numbers: travel mm, force N");
+    }
+    if (!c.travel.empty() && x * 1e-3 <= c.travel.back()) {
+      throw core::InputError(fmt::format("{}:{}", path.string(), number),
+                             fmt::format("= {} mm: travel must increase from row to row", core::format_number(x)));
+    }
+    c.travel.push_back(x * 1e-3);
+    c.force.push_back(f);
+  }
+  if (c.travel.size() < 3) throw core::InputError(path.string(), "a measured curve needs at least 3 rows");
+  return c;
+}
+
+FitResult fit(const Material& material, const Context& c, const FitOptions& options) {
+  const auto& measured = options.measured;
+  const Curve target = measured ? *measured : target_curve(material);
+  const fs::path folder =
+      c.out / material.name / fmt::format("fit-{}{}", run_tag(c), options.free_ratio ? "-free-ratio" : "");
+  fs::create_directories(folder);
+
+  FitResult result;
+  const auto with_law = [&](double k11, double f12, double ratio) {
+    Material m = material;
+    m.particle.k11 = m.wall.k11 = k11;
+    m.particle.f12 = m.wall.f12 = f12;
+    m.particle.ratio = m.wall.ratio = ratio;
+    return m;
+  };
+  const auto law_of = [&](const std::vector<double>& x) {
+    return with_law(std::pow(10.0, x[0]), std::pow(10.0, x[1]),
+                    options.free_ratio ? std::pow(10.0, x[2]) : material.particle.ratio);
+  };
+  // Start: the file's law, rescaled (stiffness and knee together) by the force ratio at the
+  // target's knee travel in one first run, so that NLopt starts near the answer. A law too
+  // soft for 20 kN (particles pressed through each other: lost atoms) is stiffened first.
+  const double x_probe = measured ? 0.5 * target.travel.back() : material.p12.travel;
+  double stiffen = 1;
+  std::optional<CompressionResult> first;
+  for (int attempt = 1; !first; ++attempt) {
+    try {
+      first = compression(
+          with_law(material.particle.k11 * stiffen, material.particle.f12 * stiffen, material.particle.ratio), c);
+    } catch (const core::DesignError& e) {
+      if (attempt == 3) throw;
+      stiffen *= 2.5;
+      say(c, fmt::format("  start law failed ({}); trying it {} times stiffer", e.what(), stiffen));
+    }
+  }
+  const double ratio =
+      std::clamp(interpolate(target, x_probe) / std::max(interpolate(first->curve, x_probe), 1e-9), 0.05, 20.0) *
+      stiffen;
+  const double k11_0 = material.particle.k11 * ratio, f12_0 = material.particle.f12 * ratio;
+  say(c, fmt::format("fit {}: start k11 {:.4g} N/m, F12 {:.4g} N (file values x {:.3f})", material.name, k11_0, f12_0,
+                     ratio));
+
+  std::map<std::string, Curve> curves;
+  const optimize::Objective objective = [&](const std::vector<double>& x) -> optimize::Outcome {
+    if (core::interrupted()) throw core::Interrupted{};
+    const Material m = law_of(x);
+    try {
+      const auto r = compression(m, c);
+      const double e = curve_error(r.curve, target);
+      curves[r.folder.string()] = r.curve;
+      say(c, fmt::format("  error {:.2f} %", 100 * e));
+      return {e, r.folder.string()};
+    } catch (const core::DesignError& e) {
+      say(c, fmt::format("  failed: {}", e.what()));
+      return {std::nullopt, e.what()};
+    }
+  };
+  optimize::Problem problem;
+  problem.names = {"log10_k11_n_per_m", "log10_f12_n"};
+  problem.x0 = {std::log10(k11_0), std::log10(f12_0)};
+  problem.lower = {problem.x0[0] - 1.0, problem.x0[1] - 1.5};
+  problem.upper = {problem.x0[0] + 1.0, problem.x0[1] + 1.5};
+  problem.initial_step = {0.15, 0.25};
+  if (options.free_ratio) {  // ratio between 1 (one stage) and 100
+    problem.names.push_back("log10_ratio");
+    problem.x0.push_back(std::log10(material.particle.ratio));
+    problem.lower.push_back(0.0);
+    problem.upper.push_back(2.0);
+    problem.initial_step.push_back(0.2);
+  }
+  problem.algorithm = optimize::Algorithm::bobyqa;
+  problem.max_evaluations = c.settings.fit_evaluations;
+  problem.xtol_abs = 0.004;  // 1 % in k11 and F12: below that the curve is within its noise
+  problem.stop_value = 0.02;
+  problem.failure_penalty = 10.0;
+  const auto found = optimize::minimize(objective, problem, folder / "journal.jsonl");
+
+  result.evaluations = static_cast<int>(found.trace.size());
+  for (const auto& e : found.trace) result.simulations += e.replayed ? 0 : 1;
+  result.error = found.f;
+  result.stop_reason = found.stop_reason;
+  result.fitted = law_of(found.x);
+  // The best curve: from this call, or re-read from its (finished, re-used) run.
+  result.best_curve = compression(result.fitted, c).curve;
+  result.knee = fitted_knee(result.best_curve);
+
+  const std::string command =
+      fmt::format("designer calibrate fit --material {} --shape {} --fidelity {}{}", material.name, shape_tag(c.shape),
+                  params::fidelity_name(c.settings.fidelity), options.free_ratio ? " --free-ratio" : "");
+  const std::string provenance = fmt::format("calibrated: `{}` on {} (bulk-curve error {:.2f} % RMS, {} simulations)",
+                                             command, today(), 100 * result.error, result.evaluations);
+  result.fitted.provenance["contact.particle.k11_n_per_m"] = provenance;
+  result.fitted.provenance["contact.particle.f12_n"] = provenance;
+  if (options.free_ratio) result.fitted.provenance["contact.particle.ratio"] = provenance;
+  result.material_file = folder / (material.name + ".toml");
+  core::write_file_atomic(result.material_file, materials::dump_material(result.fitted));
+
+  nlohmann::json summary = {{"material", material.name},
+                            {"shape", shape_tag(c.shape)},
+                            {"fidelity", params::fidelity_name(c.settings.fidelity)},
+                            {"k11_n_per_m", result.fitted.particle.k11},
+                            {"f12_n", result.fitted.particle.f12},
+                            {"ratio", result.fitted.particle.ratio},
+                            {"ratio_fitted", options.free_ratio},
+                            {"error_rms", result.error},
+                            {"evaluations", result.evaluations},
+                            {"stop_reason", result.stop_reason},
+                            {"knee_mm_n", {result.knee.travel * 1e3, result.knee.force}},
+                            {"paper_p12_new_mm_n", {material.p12_new.travel * 1e3, material.p12_new.force}},
+                            {"target_p12_mm_n", {material.p12.travel * 1e3, material.p12.force}},
+                            {"material_file", result.material_file.string()}};
+  core::write_file_atomic(folder / "fit.json", summary.dump(2) + "\n");
+  return result;
+}
+
+}  // namespace designer::calibrate

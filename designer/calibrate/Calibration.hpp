@@ -1,0 +1,108 @@
+#pragma once
+// The calibration tests of docs/calibration.md as real LIGGGHTS runs: bulk density
+// (DIN EN ISO 60 cup) and the bulk compression test (40 g in a Ø45 mm cup, die to 20 kN),
+// and the NLopt fit of k11 and F12 to the measured bulk curve. Each run is a case folder
+// named by the hash of its inputs under the output folder; finished runs are re-used.
+
+#include <filesystem>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "designer/dem/Runner.hpp"
+#include "designer/materials/Material.hpp"
+#include "designer/params/Fidelity.hpp"
+
+namespace designer::calibrate {
+
+/// What a fidelity means for the calibration tests (one place; recorded with results).
+struct Settings {
+  params::Fidelity fidelity = params::Fidelity::fast;
+  double vessel_scale = 1;    ///< cup diameters (and the charge, by area) relative to the standard's
+  double mass_scale = 100;    ///< particle density factor: dt ∝ sqrt(mass_scale); static forces unchanged
+  double die_speed = 0.1;     ///< m/s, compression die (quasi-static: kinetic energy ≪ work)
+  double dt_fraction = 0.05;  ///< time step as a fraction of the contact time (1/20, docs/physics.md §4)
+  int bulk_density_seeds = 3;
+  int fit_evaluations = 20;  ///< NLopt budget of a fit
+};
+
+[[nodiscard]] Settings settings_for(params::Fidelity fidelity);
+
+/// Where and how calibration runs execute.
+struct Context {
+  std::filesystem::path out;  ///< results/calibration/<material>/... lives here
+  materials::Shape shape = materials::Shape::sphere;
+  Settings settings;
+  dem::RunOptions run;
+  std::function<void(const std::string&)> say;  ///< progress lines for the user
+};
+
+// ---- bulk density --------------------------------------------------------------------
+struct BulkDensityResult {
+  std::vector<double> per_seed;  ///< kg/m³
+  double mean = 0, spread = 0;   ///< kg/m³, spread = sample standard deviation
+  std::vector<int> particles;    ///< in the struck cup, per seed
+  std::vector<std::filesystem::path> folders;
+};
+
+/// Fills, strikes and weighs the cup for each seed. Throws core::DesignError with the
+/// runner's message when a run fails.
+[[nodiscard]] BulkDensityResult bulk_density(const materials::Material& material, const Context& context);
+
+// ---- compression -----------------------------------------------------------------------
+struct Curve {
+  std::vector<double> travel;  ///< m, die travel from first contact with the bed
+  std::vector<double> force;   ///< N, scaled to the standard's Ø45 mm cup
+};
+
+struct CompressionResult {
+  Curve curve;
+  double charge_mass = 0;  ///< kg, real mass poured in (standard cup: 40 g)
+  double bed_height = 0;   ///< m, die height at first contact
+  double wall_s = 0;
+  std::filesystem::path folder;
+};
+
+[[nodiscard]] CompressionResult compression(const materials::Material& material, const Context& context, int seed = 1);
+
+/// The target bulk curve: origin → P12 → P3 of the material, sampled up to `force_max`.
+[[nodiscard]] Curve target_curve(const materials::Material& material, double force_max = 20e3, int samples = 41);
+
+/// RMS force difference between `simulated` and `target` over the target's travels, over
+/// the RMS of the target force (0 = identical). Beyond its end the simulated curve is
+/// continued with its last slope.
+[[nodiscard]] double curve_error(const Curve& simulated, const Curve& target);
+
+/// Travel and force of the knee of a simulated curve: the point of the bilinear least-
+/// squares fit (through the origin) where the slope changes.
+[[nodiscard]] materials::CurvePoint fitted_knee(const Curve& curve);
+
+// ---- fit -------------------------------------------------------------------------------
+struct FitResult {
+  materials::Material fitted;  ///< the input material with the fitted k11 and F12
+  double error = 0;            ///< curve_error of the best evaluation
+  int simulations = 0;         ///< simulations run by this call (replayed ones not counted)
+  int evaluations = 0;         ///< evaluations of the fit in all (including replayed)
+  std::string stop_reason;
+  Curve best_curve;
+  materials::CurvePoint knee;           ///< of the best simulated curve
+  std::filesystem::path material_file;  ///< the new material file written
+};
+
+struct FitOptions {
+  std::optional<Curve> measured;  ///< target curve; default: the material's bilinear curve
+  /// Also fit the ratio k12/k11 (default: fixed at Table A1's K12, as the issue asks). Table
+  /// A1's K12 is the slope ratio of the bulk curve; in a granular bed the contacts pass their
+  /// knee at different strokes, so the bulk curve stiffens less than each contact does.
+  bool free_ratio = false;
+};
+
+/// Fits k11 and F12 (and the ratio with free_ratio; e fixed) so that the simulated bulk
+/// curve matches the target. Resumes from its journal.
+[[nodiscard]] FitResult fit(const materials::Material& material, const Context& context,
+                            const FitOptions& options = {});
+
+/// A measured curve from CSV (travel mm, force N; a header line is allowed).
+[[nodiscard]] Curve read_curve_csv(const std::filesystem::path& path);
+
+}  // namespace designer::calibrate

@@ -1,0 +1,198 @@
+// designer calibrate bulk-density | compression | fit: the calibration tests of
+// docs/calibration.md as LIGGGHTS runs, and the fit of the contact law to the bulk curve.
+
+#include <fmt/format.h>
+
+#include <memory>
+
+#include "Commands.hpp"
+#include "designer/calibrate/Calibration.hpp"
+#include "designer/core/Error.hpp"
+#include "designer/core/Interrupt.hpp"
+#include "designer/core/Text.hpp"
+#include "designer/dem/Engine.hpp"
+#include "designer/report/LinePlot.hpp"
+
+namespace designer::cli {
+namespace {
+
+namespace fs = std::filesystem;
+
+struct CalibrateArgs {
+  std::string material;
+  std::string shape = "sphere";
+  std::string fidelity = "fast";
+  std::string out = "results/calibration";
+  std::string library;
+  std::string measured;  // fit: CSV of a measured curve
+  bool free_ratio = false;
+  double timeout_s = 3600;
+  int ranks = 1;
+};
+
+void add_common(CLI::App* command, CalibrateArgs& a) {
+  command->add_option("--material", a.material, "material name (see designer materials)")->required();
+  command->add_option("--shape", a.shape, "sphere | superquadric (default sphere)");
+  command->add_option("--fidelity", a.fidelity, "smoke | fast | paper (default fast)");
+  command->add_option("--out", a.out, "results folder (default results/calibration)");
+  command->add_option("--library", a.library, "material folder (default: $DESIGNER_MATERIALS or materials/)");
+  command->add_option("--timeout", a.timeout_s, "wall-clock limit per simulation, s (default 3600)");
+  command->add_option("--ranks", a.ranks, "MPI ranks per simulation (default 1)");
+}
+
+calibrate::Context make_context(const CalibrateArgs& a, std::vector<core::Issue>& issues) {
+  calibrate::Context c;
+  c.out = a.out;
+  if (a.shape == "sphere") {
+    c.shape = materials::Shape::sphere;
+  } else if (a.shape == "superquadric") {
+    c.shape = materials::Shape::superquadric;
+  } else {
+    issues.push_back({"--shape", fmt::format("= {}: unknown shape (allowed: sphere, superquadric)", a.shape)});
+  }
+  if (const auto f = params::parse_fidelity(a.fidelity)) {
+    c.settings = calibrate::settings_for(*f);
+  } else {
+    issues.push_back({"--fidelity", fmt::format("= {}: unknown fidelity (allowed: smoke, fast, paper)", a.fidelity)});
+  }
+  if (!(a.timeout_s > 0)) {
+    issues.push_back({"--timeout", fmt::format("= {}: must be > 0 s", core::format_number(a.timeout_s))});
+  }
+  if (a.ranks < 1 || a.ranks > 1024) {
+    issues.push_back({"--ranks", fmt::format("= {}: must be in 1..1024", a.ranks)});
+  }
+  c.run.ranks = a.ranks;
+  c.run.engine = dem::default_engine_path();
+  c.run.timeout_s = a.timeout_s;
+  c.run.on_progress = [](double elapsed, const std::string& line) {
+    fmt::print(stderr, "\r  {:6.0f} s  {:<70.70}", elapsed, line);
+    std::fflush(stderr);
+  };
+  c.say = [](const std::string& line) {
+    fmt::print(stderr, "\r{:<80}\r", "");
+    fmt::print("{}\n", line);
+    std::fflush(stdout);
+  };
+  return c;
+}
+
+materials::Material load(const CalibrateArgs& a) {
+  return materials::find_material(a.library.empty() ? materials::default_library() : fs::path(a.library), a.material);
+}
+
+std::string curve_csv(const calibrate::Curve& simulated, const calibrate::Curve& target) {
+  std::string out = "# curve,travel_mm,force_n\n";
+  for (size_t i = 0; i < simulated.travel.size(); ++i) {
+    out += fmt::format("simulated,{},{}\n", core::format_number(simulated.travel[i] * 1e3),
+                       core::format_number(simulated.force[i]));
+  }
+  for (size_t i = 0; i < target.travel.size(); ++i) {
+    out += fmt::format("target,{},{}\n", core::format_number(target.travel[i] * 1e3),
+                       core::format_number(target.force[i]));
+  }
+  return out;
+}
+
+std::string curve_svg(const std::string& title, const calibrate::Curve& simulated, const calibrate::Curve& target) {
+  report::PlotSpec plot;
+  plot.title = title;
+  plot.x_label = "die travel from first contact [mm]";
+  plot.y_label = "die force [kN]";
+  report::Series sim{"simulated", {}, {}, {}, "#1f77b4", false, false};
+  for (size_t i = 0; i < simulated.travel.size(); ++i) {
+    sim.x.push_back(simulated.travel[i] * 1e3);
+    sim.y.push_back(simulated.force[i] * 1e-3);
+  }
+  report::Series tgt{"target (Table A1)", {}, {}, {}, "#d62728", false, true};
+  for (size_t i = 0; i < target.travel.size(); ++i) {
+    tgt.x.push_back(target.travel[i] * 1e3);
+    tgt.y.push_back(target.force[i] * 1e-3);
+  }
+  plot.series = {sim, tgt};
+  return report::line_plot(plot);
+}
+
+void write_curve(const fs::path& folder, const std::string& title, const calibrate::Curve& simulated,
+                 const calibrate::Curve& target) {
+  fs::create_directories(folder);
+  core::write_file_atomic(folder / "curve.csv", curve_csv(simulated, target));
+  core::write_file_atomic(folder / "curve.svg", curve_svg(title, simulated, target));
+}
+
+std::string tag(const calibrate::Context& c) {
+  return fmt::format("{}-{}", materials::shape_name(c.shape), params::fidelity_name(c.settings.fidelity));
+}
+
+}  // namespace
+
+Runner add_calibrate_command(CLI::App& app) {
+  auto* calibrate =
+      app.add_subcommand("calibrate", "bulk-density and compression simulations, and the contact-law fit");
+  calibrate->require_subcommand(1);
+  auto args = std::make_shared<CalibrateArgs>();
+  auto* bulk = calibrate->add_subcommand("bulk-density", "DIN EN ISO 60 bulk density (100 cm3 cup), over seeds");
+  auto* press = calibrate->add_subcommand("compression", "bulk compression test: 40 g in a 45 mm cup, die to 20 kN");
+  auto* fit = calibrate->add_subcommand("fit", "fit k11 and F12 to the bulk curve with NLopt (resumes)");
+  for (auto* sub : {bulk, press, fit}) add_common(sub, *args);
+  fit->add_option("--measured", args->measured, "CSV of a measured curve (travel mm, force N) instead of Table A1");
+  fit->add_flag("--free-ratio", args->free_ratio,
+                "also fit k12/k11 (default: fixed at Table A1's K12); see docs/calibration.md");
+
+  return [args, bulk, press, fit] {
+    std::vector<core::Issue> issues;
+    auto context = make_context(*args, issues);
+    if (!issues.empty()) throw core::InputError(std::move(issues));
+    const auto material = load(*args);
+    calibrate::FitOptions fit_options;
+    fit_options.free_ratio = args->free_ratio;
+    if (!args->measured.empty()) fit_options.measured = calibrate::read_curve_csv(args->measured);
+    core::install_interrupt_handler();
+    try {
+      if (bulk->parsed()) {
+        const auto r = calibrate::bulk_density(material, context);
+        std::string seeds;
+        for (double rho : r.per_seed) seeds += fmt::format("{}{:.4f}", seeds.empty() ? "" : ", ", rho / 1e3);
+        fmt::print("bulk density of {} ({}): {:.4f} g/cm3 +- {:.4f} (sd over {} seeds: {}); estimate {:.2f} g/cm3\n",
+                   material.name, tag(context), r.mean / 1e3, r.spread / 1e3, r.per_seed.size(), seeds,
+                   material.bulk_density_estimate / 1e3);
+      } else if (press->parsed()) {
+        const auto r = calibrate::compression(material, context);
+        const auto target = calibrate::target_curve(material);
+        const fs::path folder = context.out / material.name / fmt::format("compression-{}", tag(context));
+        write_curve(folder, fmt::format("Bulk compression of {} ({})", material.name, tag(context)), r.curve, target);
+        const auto knee = calibrate::fitted_knee(r.curve);
+        fmt::print(
+            "compression of {} ({}): {:.1f} g in the cup, bed {:.1f} mm, {:.0f} N at {:.2f} mm travel; knee "
+            "{:.2f} mm / {:.0f} N; error vs target {:.1f} % RMS\n",
+            material.name, tag(context), r.charge_mass * 1e3, r.bed_height * 1e3, r.curve.force.back(),
+            r.curve.travel.back() * 1e3, knee.travel * 1e3, knee.force, 100 * calibrate::curve_error(r.curve, target));
+        fmt::print("curve: {} and {}\n", (folder / "curve.csv").string(), (folder / "curve.svg").string());
+      } else {
+        const auto r = calibrate::fit(material, context, fit_options);
+        const auto target = fit_options.measured ? *fit_options.measured : calibrate::target_curve(material);
+        const fs::path folder = r.material_file.parent_path();
+        write_curve(folder, fmt::format("Fitted bulk compression of {} ({})", material.name, tag(context)),
+                    r.best_curve, target);
+        fmt::print("fit of {} ({}): k11 = {:.5g} N/m, F12 = {:.5g} N, ratio {:.4g} ({}), e {} fixed\n", material.name,
+                   tag(context), r.fitted.particle.k11, r.fitted.particle.f12, r.fitted.particle.ratio,
+                   args->free_ratio ? "fitted" : "fixed", r.fitted.particle.restitution);
+        fmt::print("  bulk-curve error {:.2f} % RMS after {} evaluations ({} run now): {}\n", 100 * r.error,
+                   r.evaluations, r.simulations, r.stop_reason);
+        fmt::print(
+            "  fitted knee {:.2f} mm / {:.0f} N; paper's P12,new {:.2f} mm / {:.0f} N; P12,start {:.2f} mm / "
+            "{:.0f} N\n",
+            r.knee.travel * 1e3, r.knee.force, material.p12_new.travel * 1e3, material.p12_new.force,
+            material.p12.travel * 1e3, material.p12.force);
+        fmt::print("  new material file: {} (copy it over {} to use it)\n", r.material_file.string(),
+                   material.file.string());
+        fmt::print("  curve: {}\n", (folder / "curve.svg").string());
+      }
+    } catch (const core::Interrupted&) {
+      fmt::print(stderr, "\ndesigner: interrupted; finished runs are kept and re-used next time\n");
+      return 130;
+    }
+    return 0;
+  };
+}
+
+}  // namespace designer::cli

@@ -1,0 +1,45 @@
+#pragma once
+// Runs one LIGGGHTS case in its own folder and says how it ended. A case is staged in a
+// hidden partial folder and renamed into place only when it finished, so a crashed, killed
+// or interrupted run never looks finished; a finished folder is re-used instead of re-run
+// (its name is the hash of its inputs). Failed runs are kept as <name>.failed for the log.
+
+#include <chrono>
+#include <filesystem>
+#include <functional>
+#include <string>
+
+#include "designer/dem/Case.hpp"
+
+namespace designer::dem {
+
+enum class RunStatus { finished, engine_missing, engine_error, lost_atoms, timeout, interrupted, crashed };
+
+[[nodiscard]] std::string_view status_name(RunStatus status);
+
+struct RunOptions {
+  std::filesystem::path engine;  ///< our LIGGGHTS (dem::default_engine_path())
+  int ranks = 1;                 ///< > 1 runs through mpirun
+  double timeout_s = 3600;       ///< wall-clock limit of the run
+  /// Called about every second while the engine runs: seconds so far and the newest
+  /// thermo line of its log (for progress displays).
+  std::function<void(double elapsed_s, const std::string& last_line)> on_progress;
+};
+
+struct RunResult {
+  RunStatus status = RunStatus::crashed;
+  std::string message;  ///< the engine's ERROR line, or what happened
+  double wall_s = 0;
+  bool reused = false;           ///< a finished folder was found and not re-run
+  std::filesystem::path folder;  ///< where the case and its outputs are
+
+  [[nodiscard]] bool ok() const { return status == RunStatus::finished; }
+};
+
+/// Runs `writer`'s case in `folder` (re-using it if it finished before).
+RunResult run_case(const CaseWriter& writer, const std::filesystem::path& folder, const RunOptions& options);
+
+/// The ERROR message of a LIGGGHTS log or screen text ("" if none).
+[[nodiscard]] std::string engine_error(const std::string& log_text);
+
+}  // namespace designer::dem

@@ -1,0 +1,98 @@
+#pragma once
+// The material library: one TOML file per material under materials/ (docs/materials.md).
+// SI units inside; the files use the units in their key names. Every value read from a file
+// carries its provenance (published / derived / choice / calibrated), which loading checks.
+
+#include <array>
+#include <filesystem>
+#include <map>
+#include <string>
+#include <vector>
+
+namespace designer::materials {
+
+/// Particle shape: a superquadric, and its volume-equivalent sphere for the sphere variant.
+enum class Shape { sphere, superquadric };
+
+[[nodiscard]] std::string_view shape_name(Shape shape);
+
+struct SolidProperties {
+  double density = 0;         ///< kg/m³ of the solid polymer
+  double youngs_modulus = 0;  ///< Pa
+  double poissons_ratio = 0;
+};
+
+struct ParticleShape {
+  std::array<double, 3> semi_axes{};   ///< m, a b c at scale 1
+  std::array<double, 2> blockiness{};  ///< n1 n2 (LIGGGHTS order), both >= 2
+  std::vector<double> size_scales;     ///< size classes as factors on the shape
+  std::vector<double> mass_fractions;  ///< one per size class, sum 1
+  double sphere_diameter = 0;          ///< m, volume-equivalent sphere at scale 1
+};
+
+/// One pair's two-stage hysteresis law (docs/physics.md §4): k21 = ratio·k11/e², k22 = k11/e².
+struct ContactLaw {
+  double restitution = 0;
+  double friction = 0;
+  double k11 = 0;    ///< N/m
+  double ratio = 0;  ///< k12 / k11
+  double f12 = 0;    ///< N, knee force
+
+  [[nodiscard]] double k12() const { return ratio * k11; }
+  [[nodiscard]] double k21() const { return k12() / (restitution * restitution); }
+  [[nodiscard]] double k22() const { return k11 / (restitution * restitution); }
+  /// The stiffest spring of the law, which sets the time step.
+  [[nodiscard]] double k_max() const;
+};
+
+/// A travel–force point of the bulk compression curve.
+struct CurvePoint {
+  double travel = 0;  ///< m
+  double force = 0;   ///< N
+};
+
+struct Material {
+  std::string name;  ///< file stem, e.g. "pe-hd-regrind"
+  std::string polymer;
+  std::string form;  ///< "virgin" or "regrind"
+  std::string description;
+  SolidProperties solid;
+  ParticleShape shape;
+  ContactLaw particle;               ///< particle–particle
+  ContactLaw wall;                   ///< particle–wall: particle's k11, ratio, F12 with the wall's e and friction
+  CurvePoint p12, p3, p12_new;       ///< Table A1 targets
+  double bulk_density_estimate = 0;  ///< kg/m³
+  std::map<std::string, std::string> provenance;  ///< key -> "published: ..." etc.
+  std::filesystem::path file;
+};
+
+/// Reads and checks one material file; every problem at once as an InputError naming the
+/// file, line and key (wrong type, missing value or provenance, out of range).
+[[nodiscard]] Material load_material(const std::filesystem::path& path);
+
+/// The folder designer reads materials from: $DESIGNER_MATERIALS, else the repository's
+/// materials/ folder this build came from.
+[[nodiscard]] std::filesystem::path default_library();
+
+/// All materials of a folder, sorted by name.
+[[nodiscard]] std::vector<Material> load_library(const std::filesystem::path& folder);
+
+/// The material `name` of the library, or an InputError listing the known names.
+[[nodiscard]] Material find_material(const std::filesystem::path& folder, const std::string& name);
+
+/// Writes `material` as a material file (same layout as the shipped ones) with the given
+/// provenance for each value.
+[[nodiscard]] std::string dump_material(const Material& material);
+
+// Derived values (the one place each is computed).
+/// m³, volume of the superquadric at `scale`.
+[[nodiscard]] double superquadric_volume(const ParticleShape& shape, double scale);
+/// kg, mass of the smallest particle of the size distribution (sets the time step).
+[[nodiscard]] double smallest_particle_mass(const Material& material);
+/// kg, mean particle mass over the size distribution (mass fractions → number fractions).
+[[nodiscard]] double mean_particle_mass(const Material& material);
+/// s, the contact time π·sqrt(m*/k) of two particles of mass m (m* = m/2) on the stiffest
+/// spring of either law (wall contacts use m* = m).
+[[nodiscard]] double contact_time(const Material& material, double mass_scale = 1.0);
+
+}  // namespace designer::materials

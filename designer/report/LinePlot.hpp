@@ -1,0 +1,34 @@
+#pragma once
+// XY line plots as SVG: axes with round-number ticks, labelled axes, a legend, series as
+// lines or markers, optional error bars and shaded windows. Used for calibration curves,
+// throughput series and sweep results.
+
+#include <string>
+#include <vector>
+
+namespace designer::report {
+
+struct Series {
+  std::string label;
+  std::vector<double> x, y;
+  std::vector<double> y_error;  ///< half-widths for error bars; empty = none
+  std::string color = "#1f77b4";
+  bool markers = false;  ///< points instead of a line
+  bool dashed = false;
+};
+
+struct PlotSpec {
+  std::string title;
+  std::string x_label, y_label;
+  std::vector<Series> series;
+  std::vector<std::pair<double, double>> x_bands;  ///< shaded x ranges (e.g. a steady window)
+  double width = 720, height = 440;
+};
+
+/// The plot as a standalone SVG document.
+[[nodiscard]] std::string line_plot(const PlotSpec& spec);
+
+/// Round tick positions covering [lo, hi] (about `count` of them).
+[[nodiscard]] std::vector<double> nice_ticks(double lo, double hi, int count = 6);
+
+}  // namespace designer::report

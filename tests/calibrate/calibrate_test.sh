@@ -1,0 +1,113 @@
+#!/usr/bin/env bash
+# Calibration with the real engine at smoke fidelity (seconds each): the material library,
+# bulk density in a plausible range, a monotone compression curve, a fit that writes a new
+# material file and resumes without re-running, and the runner's errors for broken input,
+# a missing engine, lost atoms, a timeout and Ctrl-C.
+# Usage: calibrate_test.sh <designer> <source dir>
+set -uo pipefail
+designer=$1
+source_dir=$2
+source "$(dirname "$0")/../lib.sh"
+out=$work/cal
+
+# --- the library ---------------------------------------------------------------------
+"$designer" materials > "$work/materials.txt" 2>&1
+[[ $? -eq 0 ]] && [[ $(grep -cE "^  (pe-hd|pp)-(virgin|regrind) " "$work/materials.txt") -eq 4 ]] &&
+  pass "materials lists the four materials" || { fail "materials lists the four materials"; cat "$work/materials.txt"; }
+
+# --- bulk density --------------------------------------------------------------------
+"$designer" calibrate bulk-density --material pe-hd-regrind --fidelity smoke --out "$out" > "$work/bulk.txt" 2> "$work/bulk.err"
+status=$?
+rho=$(sed -n 's/^bulk density of .*: \([0-9.]*\) g\/cm3 +- .*/\1/p' "$work/bulk.txt")
+[[ $status -eq 0 && -n "$rho" ]] && awk -v r="$rho" 'BEGIN { exit !(r > 0.35 && r < 0.75) }' &&
+  pass "bulk density $rho g/cm3 is plausible" || { fail "bulk density (exit $status, '$rho')"; cat "$work/bulk.txt" "$work/bulk.err"; }
+
+# --- compression ---------------------------------------------------------------------
+"$designer" calibrate compression --material pe-hd-virgin --fidelity smoke --out "$out" > "$work/press.txt" 2>&1
+status=$?
+csv=$out/pe-hd-virgin/compression-sphere-smoke/curve.csv
+[[ $status -eq 0 && -s "$csv" && -s "${csv%.csv}.svg" ]] && pass "compression writes curve.csv and curve.svg" ||
+  { fail "compression (exit $status)"; cat "$work/press.txt"; }
+# Monotone: no simulated row more than 3 % of the final force below the running maximum,
+# and it ends well above where it starts.
+awk -F, '$1 == "simulated" { n++; if ($3 > top) top = $3; if ($3 < top - dip) dip = top - $3; last = $3; if (n == 1) first = $3 }
+         END { exit !(n > 10 && dip < 0.03 * last && last > 10 * first) }' "$csv" &&
+  pass "force rises monotonically with travel" || { fail "force rises monotonically with travel"; grep simulated "$csv" | head -50; }
+grep -q "^<svg" "${csv%.csv}.svg" && grep -q "target (Table A1)" "${csv%.csv}.svg" && pass "curve.svg shows the target" ||
+  fail "curve.svg shows the target"
+
+# --- fit and resume -------------------------------------------------------------------
+"$designer" calibrate fit --material pe-hd-virgin --fidelity smoke --out "$out" > "$work/fit.txt" 2>&1
+status=$?
+fitted=$out/pe-hd-virgin/fit-sphere-smoke/pe-hd-virgin.toml
+[[ $status -eq 0 && -s "$fitted" ]] && grep -q "fitted knee .* P12,new 7.54 mm" "$work/fit.txt" &&
+  pass "fit writes a new material file and reports the knee" || { fail "fit (exit $status)"; cat "$work/fit.txt"; }
+"$designer" materials --library "$(dirname "$fitted")" --provenance > "$work/fitted.txt" 2>&1 &&
+  grep -q 'contact.particle.k11_n_per_m *calibrated: `designer calibrate fit --material pe-hd-virgin' "$work/fitted.txt" &&
+  pass "the fitted file loads and says how it was calibrated" || { fail "fitted file"; cat "$work/fitted.txt"; }
+cmp -s "$fitted" "$source_dir/materials/pe-hd-virgin.toml" && fail "fit must not touch the shipped file" ||
+  pass "the shipped material file is untouched"
+"$designer" calibrate fit --material pe-hd-virgin --fidelity smoke --out "$out" > "$work/refit.txt" 2>&1
+grep -q "(0 run now)" "$work/refit.txt" && pass "a repeated fit re-uses every finished simulation" ||
+  { fail "refit re-runs"; cat "$work/refit.txt"; }
+[[ $(grep -c . "$out/pe-hd-virgin/fit-sphere-smoke/journal.jsonl") -ge 3 ]] && pass "the fit journal records evaluations" ||
+  fail "fit journal"
+
+# --- bad input: exit 2, nothing run ---------------------------------------------------
+"$designer" calibrate compression --material pe-hd-virgin --fidelity fine --shape cube --out "$work/bad" > "$work/bad.txt" 2>&1
+[[ $? -eq 2 ]] && grep -q -- "--fidelity = fine: unknown fidelity (allowed: smoke, fast, paper)" "$work/bad.txt" &&
+  grep -q -- "--shape = cube: unknown shape" "$work/bad.txt" && [[ ! -e "$work/bad" ]] &&
+  pass "bad options: exit 2, every problem named, nothing written" || { fail "bad options"; cat "$work/bad.txt"; }
+"$designer" calibrate bulk-density --material pvc --fidelity smoke --out "$work/bad" > "$work/bad.txt" 2>&1
+[[ $? -eq 2 ]] && grep -q -- "--material = pvc: unknown material" "$work/bad.txt" && pass "unknown material: exit 2" ||
+  { fail "unknown material"; cat "$work/bad.txt"; }
+mkdir -p "$work/lib"
+sed 's/^f12_n = .*/f12_n = -5/' "$source_dir/materials/pe-hd-virgin.toml" > "$work/lib/pe-hd-virgin.toml"
+"$designer" calibrate compression --library "$work/lib" --material pe-hd-virgin --fidelity smoke --out "$work/bad" > "$work/bad.txt" 2>&1
+[[ $? -eq 2 ]] && grep -q "contact.particle.f12_n = -5: must be in (0, 1000000000]" "$work/bad.txt" &&
+  pass "a broken material file: exit 2 with key and range" || { fail "broken material file"; cat "$work/bad.txt"; }
+
+# --- the runner's errors: exit 3 with the reason, no finished run left behind --------------
+DESIGNER_LIGGGHTS=/nonexistent "$designer" calibrate compression --material pe-hd-virgin --fidelity smoke \
+  --out "$work/noengine" > "$work/noengine.txt" 2>&1
+[[ $? -eq 3 ]] && grep -q "engine_missing.*/nonexistent not found" "$work/noengine.txt" &&
+  pass "engine not found: exit 3, named" || { fail "engine not found"; cat "$work/noengine.txt"; }
+
+cp -r "$source_dir/templates" "$work/broken-templates"
+sed -i 's/^pair_coeff .*/pair_cooef      * */' "$work/broken-templates/common_setup.in"
+DESIGNER_TEMPLATES=$work/broken-templates "$designer" calibrate compression --material pe-hd-virgin --fidelity smoke \
+  --out "$work/broken" > "$work/broken.txt" 2>&1
+[[ $? -eq 3 ]] && grep -q "engine_error): Unknown command: pair_cooef" "$work/broken.txt" &&
+  ls -d "$work"/broken/pe-hd-virgin/compression-sphere-smoke/*.failed > /dev/null 2>&1 &&
+  [[ -z $(find "$work/broken" -name STATUS.json -path '*[0-9a-f]/STATUS.json' -not -path '*.failed/*') ]] &&
+  pass "LIGGGHTS error: exit 3 with its message, run kept as .failed" || { fail "LIGGGHTS error"; cat "$work/broken.txt"; }
+
+cp -r "$source_dir/templates" "$work/floorless-templates"
+sed -i '/^fix             cup_floor/,+1d' "$work/floorless-templates/common_setup.in"
+DESIGNER_TEMPLATES=$work/floorless-templates "$designer" calibrate bulk-density --material pe-hd-virgin --fidelity smoke \
+  --out "$work/lost" > "$work/lost.txt" 2>&1
+[[ $? -eq 3 ]] && grep -q "(lost_atoms): Lost atoms" "$work/lost.txt" && pass "lost atoms: exit 3, named" ||
+  { fail "lost atoms"; cat "$work/lost.txt"; }
+
+"$designer" calibrate compression --material pe-hd-virgin --fidelity smoke --timeout 0.5 --out "$work/slow" \
+  > "$work/slow.txt" 2>&1
+[[ $? -eq 3 ]] && grep -q "(timeout): no result after 0.5 s" "$work/slow.txt" && pass "timeout: exit 3, engine stopped" ||
+  { fail "timeout"; cat "$work/slow.txt"; }
+
+"$designer" calibrate compression --material pe-hd-virgin --fidelity fast --out "$work/ctrlc" > "$work/ctrlc.txt" 2>&1 &
+pid=$!
+sleep 3
+kill -INT $pid
+wait $pid
+status=$?
+sleep 0.5
+# The runner waits for the engine it stopped, so the marked run is really over.
+if [[ $status -eq 130 ]] && grep -q "interrupted; finished runs are kept" "$work/ctrlc.txt" &&
+  grep -q '"status": "interrupted"' "$work"/ctrlc/pe-hd-virgin/compression-sphere-fast/*.failed/STATUS.json 2>/dev/null &&
+  [[ -z $(find "$work/ctrlc" -maxdepth 3 -type d -regex '.*/[0-9a-f]\{16\}') ]]; then
+  pass "Ctrl-C: exit 130, engine stopped, run marked interrupted"
+else
+  fail "Ctrl-C (exit $status)"; cat "$work/ctrlc.txt"
+fi
+
+finish

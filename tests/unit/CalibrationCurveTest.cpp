@@ -1,0 +1,85 @@
+// The bulk-curve arithmetic of the calibration: the target through Table A1's points, the
+// curve error and the knee of a bilinear curve, and reading a measured curve.
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+
+#include "designer/calibrate/Calibration.hpp"
+#include "designer/core/Error.hpp"
+
+namespace designer::calibrate {
+namespace {
+
+materials::Material pe_virgin() {
+  materials::Material m;
+  m.p12 = {11.04e-3, 6182};
+  m.p3 = {20.20e-3, 47713};
+  return m;
+}
+
+TEST(CalibrationCurve, TargetRunsThroughTheOriginP12AndTowardsP3UpTo20kN) {
+  const auto c = target_curve(pe_virgin(), 20e3, 101);
+  EXPECT_DOUBLE_EQ(c.travel.front(), 0);
+  EXPECT_DOUBLE_EQ(c.force.front(), 0);
+  EXPECT_NEAR(c.force.back(), 20e3, 1e-6);
+  // 20 kN on the line through P12 and P3: 11.04 + 13818 / 4533.95 mm.
+  EXPECT_NEAR(c.travel.back(), (11.04 + (20000 - 6182) / ((47713 - 6182) / (20.20 - 11.04))) * 1e-3, 1e-9);
+  for (size_t i = 0; i < c.travel.size(); ++i) {
+    if (c.travel[i] <= 11.04e-3) EXPECT_NEAR(c.force[i], 6182 / 11.04e-3 * c.travel[i], 1e-6);
+  }
+}
+
+TEST(CalibrationCurve, ErrorIsZeroForTheTargetAndGrowsWithAnOffset) {
+  const auto t = target_curve(pe_virgin());
+  EXPECT_NEAR(curve_error(t, t), 0, 1e-12);
+  auto scaled = t;
+  for (auto& f : scaled.force) f *= 1.1;
+  EXPECT_NEAR(curve_error(scaled, t), 0.1, 1e-9);
+  // A curve that stops early is continued with its last slope.
+  Curve short_curve;
+  for (size_t i = 0; i < t.travel.size() / 2; ++i) {
+    short_curve.travel.push_back(t.travel[i]);
+    short_curve.force.push_back(t.force[i]);
+  }
+  EXPECT_GT(curve_error(short_curve, t), 0.05);  // the knee is missing
+}
+
+TEST(CalibrationCurve, KneeOfABilinearCurveIsFound) {
+  const auto t = target_curve(pe_virgin(), 20e3, 201);
+  const auto knee = fitted_knee(t);
+  EXPECT_NEAR(knee.travel, 11.04e-3, 0.1e-3);
+  EXPECT_NEAR(knee.force, 6182, 100);
+}
+
+TEST(CalibrationCurve, MeasuredCurveFromCsvAndItsErrors) {
+  const auto dir = std::filesystem::temp_directory_path();
+  const auto good = dir / ("designer-curve-" + std::to_string(::getpid()) + ".csv");
+  std::ofstream(good) << "travel_mm,force_n\n0,0\n5,2000\n10,5000\n15,20000\n";
+  const auto c = read_curve_csv(good);
+  ASSERT_EQ(c.travel.size(), 4u);
+  EXPECT_DOUBLE_EQ(c.travel[2], 10e-3);
+  EXPECT_DOUBLE_EQ(c.force[3], 20000);
+  std::ofstream(good) << "travel_mm,force_n\n0,0\n5,2000\n4,5000\n";
+  try {
+    (void)read_curve_csv(good);
+    FAIL();
+  } catch (const core::InputError& e) {
+    EXPECT_NE(std::string(e.what()).find(":4 = 4 mm: travel must increase"), std::string::npos) << e.what();
+  }
+  std::filesystem::remove(good);
+}
+
+TEST(CalibrationCurve, FidelitiesAreOrderedByCost) {
+  const auto smoke = settings_for(params::Fidelity::smoke);
+  const auto fast = settings_for(params::Fidelity::fast);
+  const auto paper = settings_for(params::Fidelity::paper);
+  EXPECT_LT(smoke.vessel_scale, fast.vessel_scale);
+  EXPECT_GT(smoke.mass_scale, fast.mass_scale);
+  EXPECT_DOUBLE_EQ(paper.mass_scale, 1);  // real masses
+  EXPECT_DOUBLE_EQ(paper.vessel_scale, 1);
+}
+
+}  // namespace
+}  // namespace designer::calibrate
