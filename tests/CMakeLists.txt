@@ -5,10 +5,12 @@ include(GoogleTest)
 # Unit tests: params, closed forms, mesh checks and files, workers.
 add_executable(designer_unit_tests
   unit/ParamsTest.cpp unit/RangeTest.cpp unit/ClosedFormTest.cpp unit/MeshTest.cpp unit/WorkersTest.cpp unit/EngineTest.cpp unit/ContactTest.cpp
-  unit/MaterialsTest.cpp unit/OptimizeTest.cpp unit/CalibrationCurveTest.cpp unit/DemCaseTest.cpp)
+  unit/MaterialsTest.cpp unit/OptimizeTest.cpp unit/CalibrationCurveTest.cpp unit/DemCaseTest.cpp
+  unit/SteadyStateTest.cpp)
 target_link_libraries(designer_unit_tests PRIVATE designer::params designer::geometry designer::mesh
                                                   designer::dem designer::contact designer::core designer::materials
-                                                  designer::optimize designer::calibrate GTest::gtest_main)
+                                                  designer::optimize designer::calibrate designer::metrics
+                                                  GTest::gtest_main)
 target_compile_definitions(designer_unit_tests PRIVATE DESIGNER_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 gtest_discover_tests(designer_unit_tests TEST_PREFIX "unit.")
 

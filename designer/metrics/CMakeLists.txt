@@ -1,0 +1,3 @@
+designer_module(metrics
+  SOURCES SteadyState.cpp
+  PUBLIC_DEPS designer::core)

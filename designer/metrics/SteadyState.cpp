@@ -1,0 +1,129 @@
+#include "designer/metrics/SteadyState.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+
+namespace designer::metrics {
+namespace {
+
+double mean_of(const std::vector<double>& x, size_t from, size_t to) {
+  return std::accumulate(x.begin() + static_cast<long>(from), x.begin() + static_cast<long>(to), 0.0) /
+         static_cast<double>(to - from);
+}
+
+}  // namespace
+
+std::optional<size_t> mser5_truncation(const std::vector<double>& x) {
+  // Batch means of 5 smooth the series; MSER(d) = Σ_{j>=d} (b_j − b̄_d)² / (k − d)².
+  const size_t k = x.size() / 5;
+  if (k < 4) return std::nullopt;
+  std::vector<double> b(k);
+  for (size_t j = 0; j < k; ++j) b[j] = mean_of(x, 5 * j, 5 * j + 5);
+  size_t best = 0;
+  double best_value = INFINITY;
+  const size_t last = k / 2;
+  for (size_t d = 0; d <= last; ++d) {
+    const double m = mean_of(b, d, k);
+    double ss = 0;
+    for (size_t j = d; j < k; ++j) ss += (b[j] - m) * (b[j] - m);
+    const double n = static_cast<double>(k - d);
+    const double value = ss / (n * n);
+    if (value < best_value) best_value = value, best = d;
+  }
+  // A minimum at the edge of the search means the transient has not ended within half the
+  // series: there is no steady window yet.
+  if (best == last && k > 8) return std::nullopt;
+  return 5 * best;
+}
+
+double t975(int dof) {
+  static const double table[] = {0,     12.706, 4.303, 3.182, 2.776, 2.571, 2.447, 2.365, 2.306, 2.262, 2.228,
+                                 2.201, 2.179,  2.160, 2.145, 2.131, 2.120, 2.110, 2.101, 2.093, 2.086, 2.080,
+                                 2.074, 2.069,  2.064, 2.060, 2.056, 2.052, 2.048, 2.045, 2.042};
+  if (dof < 1) return INFINITY;
+  if (dof <= 30) return table[dof];
+  return 1.959964 + 2.37 / dof;  // asymptotic, within 0.1 % beyond 30
+}
+
+SteadyEstimate estimate_steady(const std::vector<double>& x, int min_batches) {
+  SteadyEstimate e;
+  if (x.size() < 10) {
+    e.reason = "too short";
+    return e;
+  }
+  if (std::all_of(x.begin(), x.end(), [](double v) { return v == 0; })) {
+    e.reason = "no flow";
+    return e;
+  }
+  const auto cut = mser5_truncation(x);
+  if (!cut) {
+    e.reason = "no steady state (still changing)";
+    e.mean = mean_of(x, x.size() / 2, x.size());
+    return e;
+  }
+  e.start = *cut;
+  const size_t n = x.size() - e.start;
+  e.mean = mean_of(x, e.start, x.size());
+  if (e.mean == 0) {
+    e.reason = "no flow";
+    return e;
+  }
+  // Batch means: as many batches as possible up to min_batches, at least 2 samples each.
+  const int batches = static_cast<int>(std::min<size_t>(static_cast<size_t>(min_batches), n / 2));
+  if (batches < 3) {
+    e.reason = "too short";
+    return e;
+  }
+  const size_t size = n / static_cast<size_t>(batches);
+  const size_t first = x.size() - size * static_cast<size_t>(batches);  // drop the oldest remainder
+  std::vector<double> means;
+  for (int j = 0; j < batches; ++j) means.push_back(mean_of(x, first + j * size, first + (j + 1) * size));
+  const double m = std::accumulate(means.begin(), means.end(), 0.0) / batches;
+  double ss = 0;
+  for (double v : means) ss += (v - m) * (v - m);
+  const double sd = std::sqrt(ss / (batches - 1));
+  e.batches = batches;
+  e.half_width = t975(batches - 1) * sd / std::sqrt(static_cast<double>(batches));
+  // Drift: the halves of the window differ by more than their noise allows. Their difference
+  // has a standard deviation of about 2·sd/√batches ≈ 0.9 half-widths, so 3 half-widths is
+  // beyond 3 sigma for white noise (few false alarms) and catches a steady trend.
+  const size_t mid = e.start + n / 2;
+  const double diff = mean_of(x, mid, x.size()) - mean_of(x, e.start, mid);
+  const double scale = e.half_width > 0 ? e.half_width : 1e-300;
+  e.drift = diff / scale;
+  if (std::abs(e.drift) > 3.0) {
+    e.reason = "drift (the steady window's halves differ beyond their confidence)";
+    return e;
+  }
+  e.steady = true;
+  return e;
+}
+
+bool precise_enough(const SteadyEstimate& e, double target) {
+  return e.steady && e.relative_half_width() <= target;
+}
+
+std::vector<double> increments_per_period(const std::vector<double>& times, const std::vector<double>& cumulative,
+                                          double period) {
+  std::vector<double> out;
+  if (times.size() < 2 || period <= 0) return out;
+  // Linear interpolation of the cumulative series at t0 + k·period.
+  const auto at = [&](double t) {
+    const auto it = std::lower_bound(times.begin(), times.end(), t);
+    if (it == times.begin()) return cumulative.front();
+    if (it == times.end()) return cumulative.back();
+    const size_t j = static_cast<size_t>(it - times.begin());
+    const double w = (t - times[j - 1]) / (times[j] - times[j - 1]);
+    return cumulative[j - 1] + w * (cumulative[j] - cumulative[j - 1]);
+  };
+  double previous = at(times.front());
+  for (double t = times.front() + period; t <= times.back() + 1e-12 * period; t += period) {
+    const double now = at(t);
+    out.push_back(now - previous);
+    previous = now;
+  }
+  return out;
+}
+
+}  // namespace designer::metrics

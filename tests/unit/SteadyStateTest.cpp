@@ -1,0 +1,91 @@
+// The steady-state detector on synthetic throughput series with known answers: a start-up
+// step, pure noise (the interval covers the truth), a drift, no steady state, no flow.
+
+#include <gtest/gtest.h>
+
+#include <random>
+
+#include "designer/metrics/SteadyState.hpp"
+
+namespace designer::metrics {
+namespace {
+
+std::vector<double> noisy(size_t n, double mean, double sd, unsigned seed) {
+  std::mt19937 rng(seed);
+  std::normal_distribution<double> d(mean, sd);
+  std::vector<double> x(n);
+  for (auto& v : x) v = d(rng);
+  return x;
+}
+
+TEST(SteadyState, StartUpStepIsTruncated) {
+  // 20 revolutions filling up (0 → 5 g/rev), then 80 steady at 5 ± 0.1.
+  auto x = noisy(100, 5.0, 0.1, 1);
+  for (size_t i = 0; i < 20; ++i) x[i] = 5.0 * static_cast<double>(i) / 20.0;
+  const auto e = estimate_steady(x);
+  ASSERT_TRUE(e.steady) << e.reason;
+  EXPECT_GE(e.start, 15u);
+  EXPECT_LE(e.start, 30u);
+  EXPECT_NEAR(e.mean, 5.0, 3 * e.half_width);
+  EXPECT_LT(e.relative_half_width(), 0.01);
+}
+
+TEST(SteadyState, IntervalCoversTheTruthAboutNineteenTimesInTwenty) {
+  int covered = 0;
+  const int trials = 400;
+  for (int k = 0; k < trials; ++k) {
+    const auto e = estimate_steady(noisy(200, 4.9, 0.2, 100 + k));
+    if (e.steady && std::abs(e.mean - 4.9) <= e.half_width) ++covered;
+  }
+  // 95 % nominal; a few are flagged as drift by chance, so allow 88–99 %.
+  EXPECT_GT(covered, trials * 88 / 100);
+  EXPECT_LT(covered, trials * 99 / 100 + 1);
+}
+
+TEST(SteadyState, DriftIsNotSteady) {
+  auto x = noisy(200, 5.0, 0.05, 3);
+  for (size_t i = 0; i < x.size(); ++i) x[i] += 0.005 * static_cast<double>(i);  // +1 g/rev over the run
+  const auto e = estimate_steady(x);
+  EXPECT_FALSE(e.steady);
+  EXPECT_FALSE(e.reason.empty());
+}
+
+TEST(SteadyState, SeriesStillRisingHasNoSteadyState) {
+  std::vector<double> x(100);
+  for (size_t i = 0; i < x.size(); ++i) x[i] = 1.0 - std::exp(-static_cast<double>(i) / 200.0);
+  const auto e = estimate_steady(x);
+  EXPECT_FALSE(e.steady);
+}
+
+TEST(SteadyState, NoFlowAndTooShortAreNamed) {
+  EXPECT_EQ(estimate_steady(std::vector<double>(50, 0.0)).reason, "no flow");
+  EXPECT_EQ(estimate_steady({1, 2, 3}).reason, "too short");
+}
+
+TEST(SteadyState, StopRuleNeedsSteadinessAndPrecision) {
+  const auto e = estimate_steady(noisy(200, 5.0, 0.5, 9));
+  ASSERT_TRUE(e.steady);
+  EXPECT_TRUE(precise_enough(e, 1.0));
+  EXPECT_FALSE(precise_enough(e, 0.001));
+}
+
+TEST(SteadyState, IncrementsPerRevolutionOfACumulativeMass) {
+  // 2 g/s at 100 rpm (0.6 s per revolution) = 1.2 g per revolution.
+  std::vector<double> t, m;
+  for (int i = 0; i <= 600; ++i) {
+    t.push_back(0.01 * i);
+    m.push_back(2.0 * 0.01 * i);
+  }
+  const auto inc = increments_per_period(t, m, 0.6);
+  ASSERT_EQ(inc.size(), 10u);
+  for (double v : inc) EXPECT_NEAR(v, 1.2, 1e-9);
+}
+
+TEST(SteadyState, StudentQuantiles) {
+  EXPECT_NEAR(t975(1), 12.706, 1e-3);
+  EXPECT_NEAR(t975(9), 2.262, 1e-3);
+  EXPECT_NEAR(t975(60), 2.000, 3e-3);
+}
+
+}  // namespace
+}  // namespace designer::metrics
