@@ -1,18 +1,21 @@
 #!/usr/bin/env bash
 # Calibration benchmark (issue 4): wall time of one compression simulation and one
-# bulk-density simulation at the default fidelity (fast), spheres and superquadrics, on
-# 1 and 2 MPI ranks. Runs in a scratch folder, so nothing is re-used from earlier runs.
-# Usage: benchmarks/calibration.sh [build dir, default build/release] [material, default pe-hd-virgin]
+# bulk-density simulation at the default fidelity (fast), on 1 and 2 MPI ranks, for the
+# shapes given (spheres by default; superquadrics take about 5x longer). Runs in a scratch
+# folder, so nothing is re-used from earlier runs.
+# Usage: benchmarks/calibration.sh [build dir] [material] [shapes]
+#   e.g. benchmarks/calibration.sh build/release pe-hd-virgin "sphere superquadric"
 set -euo pipefail
 cd "$(dirname "$0")/.."
 build=${1:-build/release}
 material=${2:-pe-hd-virgin}
+shapes=${3:-sphere}
 designer=$build/bin/designer
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
 
 printf "%-14s %-13s %5s %9s %10s  %s\n" "test" "shape" "ranks" "wall s" "particles" "result"
-for shape in sphere superquadric; do
+for shape in $shapes; do
   for ranks in 1 2; do
     out=$work/$shape-$ranks
     start=$(date +%s.%N)

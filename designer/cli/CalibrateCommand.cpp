@@ -28,6 +28,7 @@ struct CalibrateArgs {
   bool free_ratio = false;
   double timeout_s = 3600;
   int ranks = 1;
+  int max_evals = 0;  // fit: 0 = the fidelity's budget
 };
 
 void add_common(CLI::App* command, CalibrateArgs& a) {
@@ -135,12 +136,19 @@ Runner add_calibrate_command(CLI::App& app) {
   auto* fit = calibrate->add_subcommand("fit", "fit k11 and F12 to the bulk curve with NLopt (resumes)");
   for (auto* sub : {bulk, press, fit}) add_common(sub, *args);
   fit->add_option("--measured", args->measured, "CSV of a measured curve (travel mm, force N) instead of Table A1");
+  fit->add_option("--max-evals", args->max_evals,
+                  "simulation budget of the fit (default: 6 smoke, 20 fast, 40 paper); a larger budget on a "
+                  "re-run continues the same search");
   fit->add_flag("--free-ratio", args->free_ratio,
                 "also fit k12/k11 (default: fixed at Table A1's K12); see docs/calibration.md");
 
   return [args, bulk, press, fit] {
     std::vector<core::Issue> issues;
     auto context = make_context(*args, issues);
+    if (args->max_evals < 0 || args->max_evals > 1000) {
+      issues.push_back({"--max-evals", fmt::format("= {}: must be in 1..1000", args->max_evals)});
+    }
+    if (args->max_evals > 0) context.settings.fit_evaluations = args->max_evals;
     if (!issues.empty()) throw core::InputError(std::move(issues));
     const auto material = load(*args);
     calibrate::FitOptions fit_options;
