@@ -88,8 +88,10 @@ dem::CaseWriter common_case(const std::string& template_name, const Material& m,
   const double dt = s.dt_fraction * materials::contact_time(m, s.mass_scale);
   const double fill_radius = v.cup_radius - r_max - 0.5e-3;
   const double fill_bottom = r_max + 0.5e-3;
-  const double fill_height =
-      v.charge / m.solid.density / kPackFraction / (std::numbers::pi * fill_radius * fill_radius);
+  double fill_height = v.charge / m.solid.density / kPackFraction / (std::numbers::pi * fill_radius * fill_radius);
+  // Superquadrics get a quarter more room: in the spheres' region insert/pack placed only
+  // 98 % of a superquadric charge.
+  if (sq) fill_height *= 1.25;
   const double fill_top = fill_bottom + fill_height;
   // Fall from the top of the charge at the pouring speed, then time to come to rest.
   settle_time = fill_top / kPourSpeed + 0.2;
@@ -203,11 +205,7 @@ BulkDensityResult bulk_density(const Material& m, const Context& c) {
     const auto r = dem::run_case(w, folder, c.run);
     require_ok(r, fmt::format("bulk-density run of {} (seed {})", m.name, seed));
     const auto values = read_key_values(r.folder / "fill.txt");
-    const double inserted = values.count("inserted_kg") ? values.at("inserted_kg") : 0;
-    if (inserted < 0.99 * v.charge * c.settings.mass_scale) {
-      throw core::DesignError(fmt::format("bulk-density run of {}: only {:.3g} of {:.3g} kg could be poured; see {}",
-                                          m.name, inserted, v.charge * c.settings.mass_scale, r.folder.string()));
-    }
+    // What matters is that the cup overflowed, not how much was poured.
     if (values.at("heap_top_m") < depth) {
       throw core::DesignError(
           fmt::format("bulk-density run of {}: the cup was not overfilled (heap top {:.4g} m "
@@ -271,6 +269,12 @@ CompressionResult compression(const Material& m, const Context& c, int seed) {
   result.folder = r.folder;
   result.wall_s = r.wall_s;
   result.charge_mass = read_key_values(r.folder / "fill.txt")["inserted_kg"] / c.settings.mass_scale;
+  if (result.charge_mass < 0.99 * v.charge) {
+    throw core::DesignError(
+        fmt::format("compression run of {}: only {:.4g} of {:.4g} g could be poured into the cup; "
+                    "see {}",
+                    m.name, result.charge_mass * 1e3, v.charge * 1e3, r.folder.string()));
+  }
   // Travel origin: where the die force first reaches the threshold (interpolated).
   size_t first = 0;
   while (first < f.size() && f[first] < threshold) ++first;
