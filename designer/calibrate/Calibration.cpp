@@ -65,12 +65,17 @@ void require_ok(const dem::RunResult& r, const std::string& what) {
   }
 }
 
-std::map<std::string, double> read_key_values(const fs::path& path) {
+// "key value" lines that a template prints (fill.txt); every key the caller needs must be
+// there, else the run did not get as far as the template says it should.
+std::map<std::string, double> read_key_values(const fs::path& path, const std::vector<std::string>& needed) {
   std::ifstream in(path);
   std::map<std::string, double> out;
   std::string key;
   double value = 0;
   while (in >> key >> value) out[key] = value;
+  for (const auto& k : needed) {
+    if (!out.count(k)) throw core::DesignError(fmt::format("{}: the run wrote no \"{}\"", path.string(), k));
+  }
   return out;
 }
 
@@ -204,7 +209,7 @@ BulkDensityResult bulk_density(const Material& m, const Context& c) {
     say(c, fmt::format("bulk density {} {} seed {}: {}", m.name, run_tag(c), seed, folder.string()));
     const auto r = dem::run_case(w, folder, c.run);
     require_ok(r, fmt::format("bulk-density run of {} (seed {})", m.name, seed));
-    const auto values = read_key_values(r.folder / "fill.txt");
+    const auto values = read_key_values(r.folder / "fill.txt", {"heap_top_m", "retained_kg", "particles"});
     // What matters is that the cup overflowed, not how much was poured.
     if (values.at("heap_top_m") < depth) {
       throw core::DesignError(
@@ -268,7 +273,7 @@ CompressionResult compression(const Material& m, const Context& c, int seed) {
   CompressionResult result;
   result.folder = r.folder;
   result.wall_s = r.wall_s;
-  result.charge_mass = read_key_values(r.folder / "fill.txt")["inserted_kg"] / c.settings.mass_scale;
+  result.charge_mass = read_key_values(r.folder / "fill.txt", {"inserted_kg"})["inserted_kg"] / c.settings.mass_scale;
   if (result.charge_mass < 0.99 * v.charge) {
     throw core::DesignError(
         fmt::format("compression run of {}: only {:.4g} of {:.4g} g could be poured into the cup; "

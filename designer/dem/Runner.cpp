@@ -3,8 +3,11 @@
 #include <fcntl.h>
 #include <fmt/format.h>
 #include <signal.h>
+#include <sys/prctl.h>
 #include <sys/wait.h>
 #include <unistd.h>
+#include <cerrno>
+#include <cstdlib>
 
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -145,7 +148,17 @@ RunResult run_case(const CaseWriter& writer, const fs::path& folder, const RunOp
     return result;
   }
 
-  const fs::path staging = folder.parent_path() / fmt::format(".{}.partial-{}", folder.filename().string(), ::getpid());
+  // Staging folders of this case left by a killed designer (its pid is gone) are debris.
+  const std::string prefix = fmt::format(".{}.partial-", folder.filename().string());
+  std::error_code ec;
+  for (const auto& entry : fs::directory_iterator(folder.parent_path(), ec)) {
+    const std::string name = entry.path().filename().string();
+    if (!name.starts_with(prefix)) continue;
+    const long pid = std::strtol(name.c_str() + prefix.size(), nullptr, 10);
+    if (pid > 0 && ::kill(static_cast<pid_t>(pid), 0) != 0 && errno == ESRCH) fs::remove_all(entry.path(), ec);
+  }
+  const fs::path staging = folder.parent_path() / fmt::format("{}{}", prefix, ::getpid());
+  fs::create_directories(folder.parent_path());
   fs::remove_all(staging);
   writer.write(staging);
   const auto command = engine_command(writer, options);
@@ -155,6 +168,9 @@ RunResult run_case(const CaseWriter& writer, const fs::path& folder, const RunOp
   if (pid < 0) throw std::runtime_error("fork failed: cannot start LIGGGHTS");
   if (pid == 0) {
     ::setpgid(0, 0);  // its own group, so that mpirun and all ranks stop together
+    // If designer itself is killed (kill -9), the engine must not run on as an orphan.
+    ::prctl(PR_SET_PDEATHSIG, SIGTERM);
+    if (::getppid() == 1) _exit(125);  // the parent died before prctl took effect
     if (::chdir(staging.c_str()) != 0) _exit(126);
     const int screen = ::open(kScreen, O_WRONLY | O_CREAT | O_TRUNC, 0644);
     ::dup2(screen, 1);

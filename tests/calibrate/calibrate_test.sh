@@ -104,10 +104,32 @@ sleep 0.5
 # The runner waits for the engine it stopped, so the marked run is really over.
 if [[ $status -eq 130 ]] && grep -q "interrupted; finished runs are kept" "$work/ctrlc.txt" &&
   grep -q '"status": "interrupted"' "$work"/ctrlc/pe-hd-virgin/compression-sphere-fast/*.failed/STATUS.json 2>/dev/null &&
-  [[ -z $(find "$work/ctrlc" -maxdepth 3 -type d -regex '.*/[0-9a-f]\{16\}') ]]; then
+  [[ -z $(find "$work/ctrlc" -maxdepth 3 -type d -regextype posix-extended -regex '.*/[0-9a-f]{16}') ]]; then
   pass "Ctrl-C: exit 130, engine stopped, run marked interrupted"
 else
   fail "Ctrl-C (exit $status)"; cat "$work/ctrlc.txt"
 fi
+
+# kill -9 of designer after the first of two seeds: its engine dies with it, the finished
+# seed is re-used by the re-run, and the re-run completes.
+"$designer" calibrate bulk-density --material pe-hd-virgin --fidelity smoke --out "$work/kill9" > "$work/kill9.txt" 2>&1 &
+pid=$!
+for _ in $(seq 1 300); do
+  [[ -n $(find "$work/kill9" -maxdepth 3 -type d -regextype posix-extended -regex '.*/[0-9a-f]{16}' 2>/dev/null) ]] && break
+  sleep 0.1
+done
+kill -9 $pid
+wait $pid 2> /dev/null
+sleep 1
+orphans=0
+for p in $(pgrep -f liggghts-designer); do
+  [[ $(readlink "/proc/$p/cwd" 2>/dev/null) == "$work/kill9"* ]] && orphans=$((orphans + 1))
+done
+"$designer" calibrate bulk-density --material pe-hd-virgin --fidelity smoke --out "$work/kill9" > "$work/rerun.txt" 2>&1
+status=$?
+[[ $orphans -eq 0 && $status -eq 0 ]] && grep -q "re-used" "$work/rerun.txt" && grep -q "^bulk density of" "$work/rerun.txt" &&
+  [[ -z $(find "$work/kill9" -name '.*partial*') ]] &&
+  pass "kill -9: no orphan engine, the finished seed is re-used, the re-run completes" ||
+  { fail "kill -9 (orphans $orphans, exit $status)"; cat "$work/rerun.txt"; }
 
 finish
