@@ -256,6 +256,8 @@ CompressionResult compression(const Material& m, const Context& c, int seed) {
   const double threshold = 0.01 * m.p12.force * area_ratio;  // first contact: 1 % of the knee force
   w.file("die.stl", die);
   w.number("die_gap", dem::largest_radius(m, c.shape) + 0.5e-3, "m, die start above the highest particle centre");
+  const double bed_estimate = v.charge / m.bulk_density_estimate / (std::numbers::pi * v.cup_radius * v.cup_radius);
+  w.number("bed_limit", 1.5 * bed_estimate, "m, 1.5 x the bed height at the estimated bulk density");
   w.number("die_speed", c.settings.die_speed, "m/s, pressing speed");
   w.number("approach_speed", 5 * c.settings.die_speed, "m/s, until the die touches the bed");
   w.number("contact_force", 0.5 * threshold, "N, the die touches the bed");
