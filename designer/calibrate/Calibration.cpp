@@ -258,11 +258,13 @@ CompressionResult compression(const Material& m, const Context& c, int seed) {
   w.number("die_gap", dem::largest_radius(m, c.shape) + 0.5e-3, "m, die start above the highest particle centre");
   const double bed_estimate = v.charge / m.bulk_density_estimate / (std::numbers::pi * v.cup_radius * v.cup_radius);
   w.number("bed_limit", 1.5 * bed_estimate, "m, 1.5 x the bed height at the estimated bulk density");
+  w.number("die_floor", std::max(0.25 * bed_estimate, bed_estimate - travel_max),
+           "m, lowest die height: the expected bed minus 1.6 x the target's travel to 20 kN");
   w.number("die_speed", c.settings.die_speed, "m/s, pressing speed");
   w.number("approach_speed", 5 * c.settings.die_speed, "m/s, until the die touches the bed");
   w.number("contact_force", 0.5 * threshold, "N, the die touches the bed");
   w.number("force_max", kCompressionForceMax * area_ratio, "N, 20 kN on the standard cup, scaled by area");
-  w.number("travel_max", travel_max, "m, stop pressing after this travel");
+
   const fs::path folder = case_folder(c, m, "compression", w);
   say(c, fmt::format("compression {} {} k11 {:.4g} N/m F12 {:.4g} N: {}", m.name, run_tag(c), m.particle.k11,
                      m.particle.f12, folder.string()));
