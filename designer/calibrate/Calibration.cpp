@@ -164,33 +164,31 @@ std::string today() {
 }  // namespace
 
 Settings settings_for(params::Fidelity fidelity) {
-  Settings s;
-  s.fidelity = fidelity;
   switch (fidelity) {
     case params::Fidelity::smoke:
       // Half-size cups (a quarter of the charge), heavier particles, a quick die: seconds.
-      s.vessel_scale = 0.5;
-      s.mass_scale = 300;
-      s.die_speed = 0.2;
-      s.bulk_density_seeds = 2;
-      s.fit_evaluations = 6;
-      break;
+      return {.fidelity = fidelity,
+              .vessel_scale = 0.5,
+              .mass_scale = 300,
+              .die_speed = 0.2,
+              .bulk_density_seeds = 2,
+              .fit_evaluations = 6};
     case params::Fidelity::fast:
-      s.vessel_scale = 1;
-      s.mass_scale = 100;
-      s.die_speed = 0.1;
-      s.bulk_density_seeds = 3;
-      s.fit_evaluations = 20;
-      break;
+      return {.fidelity = fidelity,
+              .vessel_scale = 1,
+              .mass_scale = 100,
+              .die_speed = 0.1,
+              .bulk_density_seeds = 3,
+              .fit_evaluations = 20};
     case params::Fidelity::paper:
-      s.vessel_scale = 1;
-      s.mass_scale = 1;
-      s.die_speed = 0.02;
-      s.bulk_density_seeds = 5;
-      s.fit_evaluations = 40;
-      break;
+      return {.fidelity = fidelity,
+              .vessel_scale = 1,
+              .mass_scale = 1,
+              .die_speed = 0.02,
+              .bulk_density_seeds = 5,
+              .fit_evaluations = 40};
   }
-  return s;
+  return {};
 }
 
 BulkDensityResult bulk_density(const Material& m, const Context& c) {
@@ -433,14 +431,12 @@ FitResult fit(const Material& material, const Context& c, const FitOptions& opti
   say(c, fmt::format("fit {}: start k11 {:.4g} N/m, F12 {:.4g} N (file values x {:.3f})", material.name, k11_0, f12_0,
                      ratio));
 
-  std::map<std::string, Curve> curves;
   const optimize::Objective objective = [&](const std::vector<double>& x) -> optimize::Outcome {
     if (core::interrupted()) throw core::Interrupted{};
     const Material m = law_of(x);
     try {
       const auto r = compression(m, c);
       const double e = curve_error(r.curve, target);
-      curves[r.folder.string()] = r.curve;
       say(c, fmt::format("  error {:.2f} %", 100 * e));
       return {e, r.folder.string()};
     } catch (const core::DesignError& e) {

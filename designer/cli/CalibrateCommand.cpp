@@ -99,12 +99,12 @@ std::string curve_svg(const std::string& title, const calibrate::Curve& simulate
   plot.title = title;
   plot.x_label = "die travel from first contact [mm]";
   plot.y_label = "die force [kN]";
-  report::Series sim{"simulated", {}, {}, {}, "#1f77b4", false, false};
+  report::Series sim{"simulated", {}, {}, "#1f77b4", false, false};
   for (size_t i = 0; i < simulated.travel.size(); ++i) {
     sim.x.push_back(simulated.travel[i] * 1e3);
     sim.y.push_back(simulated.force[i] * 1e-3);
   }
-  report::Series tgt{"target (Table A1)", {}, {}, {}, "#d62728", false, true};
+  report::Series tgt{"target (Table A1)", {}, {}, "#d62728", false, true};
   for (size_t i = 0; i < target.travel.size(); ++i) {
     tgt.x.push_back(target.travel[i] * 1e3);
     tgt.y.push_back(target.force[i] * 1e-3);

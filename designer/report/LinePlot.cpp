@@ -34,11 +34,10 @@ std::string line_plot(const PlotSpec& spec) {
   for (const auto& s : spec.series) {
     for (size_t i = 0; i < s.x.size() && i < s.y.size(); ++i) {
       if (!std::isfinite(s.x[i]) || !std::isfinite(s.y[i])) continue;
-      const double e = i < s.y_error.size() ? s.y_error[i] : 0.0;
       x_lo = std::min(x_lo, s.x[i]);
       x_hi = std::max(x_hi, s.x[i]);
-      y_lo = std::min(y_lo, s.y[i] - e);
-      y_hi = std::max(y_hi, s.y[i] + e);
+      y_lo = std::min(y_lo, s.y[i]);
+      y_hi = std::max(y_hi, s.y[i]);
     }
   }
   if (!std::isfinite(x_lo)) x_lo = 0, x_hi = 1, y_lo = 0, y_hi = 1;
@@ -51,9 +50,6 @@ std::string line_plot(const PlotSpec& spec) {
 
   Svg svg(spec.width, spec.height);
   svg.rect(0, 0, spec.width, spec.height, "fill:white");
-  for (const auto& [a, b] : spec.x_bands) {
-    svg.rect(px(a), top, px(b) - px(a), h, "fill:#2ca02c;fill-opacity:0.12");
-  }
   const std::string axis = "stroke:#333;stroke-width:1";
   const std::string grid = "stroke:#ddd;stroke-width:0.6";
   const std::string label = "font:12px sans-serif;fill:#333";
@@ -78,10 +74,6 @@ std::string line_plot(const PlotSpec& spec) {
     for (size_t i = 0; i < s.x.size() && i < s.y.size(); ++i) {
       if (!std::isfinite(s.x[i]) || !std::isfinite(s.y[i])) continue;
       points.emplace_back(px(s.x[i]), py(s.y[i]));
-      if (i < s.y_error.size() && s.y_error[i] > 0) {
-        svg.line(px(s.x[i]), py(s.y[i] - s.y_error[i]), px(s.x[i]), py(s.y[i] + s.y_error[i]),
-                 fmt::format("stroke:{};stroke-width:1.2", s.color));
-      }
     }
     if (s.markers) {
       for (const auto& [x, y] : points) svg.rect(x - 3, y - 3, 6, 6, fmt::format("fill:{}", s.color));

@@ -1,7 +1,6 @@
 #pragma once
 // XY line plots as SVG: axes with round-number ticks, labelled axes, a legend, series as
-// lines or markers, optional error bars and shaded windows. Used for calibration curves,
-// throughput series and sweep results.
+// lines or markers. Used for the calibration curves.
 
 #include <string>
 #include <vector>
@@ -11,7 +10,6 @@ namespace designer::report {
 struct Series {
   std::string label;
   std::vector<double> x, y;
-  std::vector<double> y_error;  ///< half-widths for error bars; empty = none
   std::string color = "#1f77b4";
   bool markers = false;  ///< points instead of a line
   bool dashed = false;
@@ -21,7 +19,6 @@ struct PlotSpec {
   std::string title;
   std::string x_label, y_label;
   std::vector<Series> series;
-  std::vector<std::pair<double, double>> x_bands;  ///< shaded x ranges (e.g. a steady window)
   double width = 720, height = 440;
 };
 

@@ -37,6 +37,7 @@ grep -q "^<svg" "${csv%.csv}.svg" && grep -q "target (Table A1)" "${csv%.csv}.sv
   fail "curve.svg shows the target"
 
 # --- fit and resume -------------------------------------------------------------------
+shipped_sum=$(sha256sum "$source_dir/materials/pe-hd-virgin.toml")
 "$designer" calibrate fit --material pe-hd-virgin --fidelity smoke --out "$out" > "$work/fit.txt" 2>&1
 status=$?
 fitted=$out/pe-hd-virgin/fit-sphere-smoke/pe-hd-virgin.toml
@@ -45,8 +46,8 @@ fitted=$out/pe-hd-virgin/fit-sphere-smoke/pe-hd-virgin.toml
 "$designer" materials --library "$(dirname "$fitted")" --provenance > "$work/fitted.txt" 2>&1 &&
   grep -q 'contact.particle.k11_n_per_m *calibrated: `designer calibrate fit --material pe-hd-virgin' "$work/fitted.txt" &&
   pass "the fitted file loads and says how it was calibrated" || { fail "fitted file"; cat "$work/fitted.txt"; }
-cmp -s "$fitted" "$source_dir/materials/pe-hd-virgin.toml" && fail "fit must not touch the shipped file" ||
-  pass "the shipped material file is untouched"
+[[ $(sha256sum "$source_dir/materials/pe-hd-virgin.toml") == "$shipped_sum" ]] &&
+  pass "the shipped material file is untouched" || fail "fit must not touch the shipped file"
 "$designer" calibrate fit --material pe-hd-virgin --fidelity smoke --out "$out" > "$work/refit.txt" 2>&1
 grep -q "(0 run now)" "$work/refit.txt" && pass "a repeated fit re-uses every finished simulation" ||
   { fail "refit re-runs"; cat "$work/refit.txt"; }
