@@ -6,10 +6,10 @@ include(GoogleTest)
 add_executable(designer_unit_tests
   unit/ParamsTest.cpp unit/RangeTest.cpp unit/ClosedFormTest.cpp unit/MeshTest.cpp unit/WorkersTest.cpp unit/EngineTest.cpp unit/ContactTest.cpp
   unit/MaterialsTest.cpp unit/OptimizeTest.cpp unit/CalibrationCurveTest.cpp unit/DemCaseTest.cpp
-  unit/SteadyStateTest.cpp)
+  unit/SteadyStateTest.cpp unit/ConveyingTest.cpp)
 target_link_libraries(designer_unit_tests PRIVATE designer::params designer::geometry designer::mesh
                                                   designer::dem designer::contact designer::core designer::materials
-                                                  designer::optimize designer::calibrate designer::metrics
+                                                  designer::optimize designer::calibrate designer::metrics designer::conveying
                                                   GTest::gtest_main)
 target_compile_definitions(designer_unit_tests PRIVATE DESIGNER_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 gtest_discover_tests(designer_unit_tests TEST_PREFIX "unit.")
@@ -42,3 +42,8 @@ add_test(NAME format COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/check_format.sh ${PROJE
 # Calibration with the real engine at smoke fidelity, and the runner's failure handling.
 add_test(NAME calibrate COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/calibrate/calibrate_test.sh $<TARGET_FILE:designer>
                                 ${PROJECT_SOURCE_DIR})
+
+# A conveying simulation with the real engine at smoke fidelity (2 MPI ranks).
+add_test(NAME conveying COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/conveying/conveying_test.sh $<TARGET_FILE:designer>
+                                ${PROJECT_SOURCE_DIR})
+set_tests_properties(conveying PROPERTIES PROCESSORS 2)

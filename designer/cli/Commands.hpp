@@ -4,6 +4,7 @@
 
 #include <CLI/CLI.hpp>
 #include <functional>
+#include <string>
 
 namespace designer::cli {
 
@@ -15,5 +16,9 @@ Runner add_params_command(CLI::App& app);
 Runner add_doctor_command(CLI::App& app);
 Runner add_materials_command(CLI::App& app);
 Runner add_calibrate_command(CLI::App& app);
+Runner add_simulate_command(CLI::App& app);
+
+/// The command line designer was started with (for provenance records).
+[[nodiscard]] const std::string& command_line();
 
 }  // namespace designer::cli

@@ -6,11 +6,21 @@
 #include <CLI/CLI.hpp>
 #include <cstdio>
 #include <map>
+#include <string>
 
 #include "Commands.hpp"
 #include "designer/core/Error.hpp"
 
+namespace {
+std::string g_command_line;
+}
+
+const std::string& designer::cli::command_line() {
+  return g_command_line;
+}
+
 int main(int argc, char** argv) {
+  for (int i = 0; i < argc; ++i) g_command_line += (i ? " " : "") + std::string(argv[i]);
   using designer::core::ExitCode;
   CLI::App app{"designer: feed zones of single-screw extruders that convey regrind as well as virgin granules"};
   app.set_version_flag("--version", std::string("designer 0.1.0"));
@@ -27,6 +37,7 @@ int main(int argc, char** argv) {
   add(designer::cli::add_doctor_command);
   add(designer::cli::add_materials_command);
   add(designer::cli::add_calibrate_command);
+  add(designer::cli::add_simulate_command);
 
   try {
     app.parse(argc, argv);

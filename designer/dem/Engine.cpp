@@ -57,7 +57,8 @@ EngineInfo probe_engine(const fs::path& path) {
     return info;
   }
   // -h prints the version and every compiled style and exits.
-  const std::string command = fmt::format("'{}' -h 2>&1", path.string());
+  // -log none: no log.liggghts in the caller's folder.
+  const std::string command = fmt::format("'{}' -log none -h 2>&1", path.string());
   std::unique_ptr<FILE, int (*)(FILE*)> pipe(::popen(command.c_str(), "r"), ::pclose);
   std::string help;
   if (pipe) {

@@ -13,6 +13,10 @@ struct MaterialBlockOptions {
   materials::Shape shape = materials::Shape::sphere;
   double mass_scale = 1.0;  ///< density factor (a fidelity choice): dt grows with its root
   int seed = 1;             ///< replicate number: every LIGGGHTS seed of the block is a prime derived from it
+  /// Factor on every force of the law at a given overlap (k11 and F12 together, so the knee
+  /// stays at the same overlap): dt grows with 1/sqrt of it. A fidelity choice of the
+  /// conveying simulations (docs/conveying.md); calibration keeps 1.
+  double stiffness_scale = 1.0;
 };
 
 /// materials.in: `fix property/global` lines for types 1 and 2, `particletemplate/*` fixes

@@ -203,8 +203,9 @@ RunResult run_case(const CaseWriter& writer, const fs::path& folder, const RunOp
                                    core::format_number(options.timeout_s));
       break;
     } else {
-      if (options.on_progress && Clock::now() - last_progress > std::chrono::seconds(1)) {
-        options.on_progress(elapsed, last_thermo_line(staging / kLog));
+      if (Clock::now() - last_progress > std::chrono::seconds(1)) {
+        if (options.on_progress) options.on_progress(elapsed, last_thermo_line(staging / kLog));
+        if (options.watch) options.watch(staging);
         last_progress = Clock::now();
       }
       std::this_thread::sleep_for(std::chrono::milliseconds(100));

@@ -24,6 +24,9 @@ struct RunOptions {
   /// Called about every second while the engine runs: seconds so far and the newest
   /// thermo line of its log (for progress displays).
   std::function<void(double elapsed_s, const std::string& last_line)> on_progress;
+  /// Called about every second with the folder the engine runs in, to read its outputs
+  /// while it runs and to write files the script reads back (a stop request).
+  std::function<void(const std::filesystem::path& work_dir)> watch;
 };
 
 struct RunResult {

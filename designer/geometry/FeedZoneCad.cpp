@@ -94,8 +94,10 @@ std::vector<int> surfaces_except(const std::vector<int>& surfaces, const std::ve
   return kept;
 }
 
-mesh::MeshRequirements solid(double max_edge, double cad_volume, std::optional<double> closed_form = {}) {
-  return {mesh::MeshKind::solid, max_edge, cad_volume, closed_form};
+mesh::MeshRequirements solid(const params::FeedZoneSpec& spec, double max_edge, double cad_volume,
+                             std::optional<double> closed_form = {}) {
+  return {mesh::MeshKind::solid, max_edge, cad_volume, closed_form,
+          mesh::volume_tolerance(spec.mesh.points_per_circle)};
 }
 
 mesh::MeshRequirements surface(double max_edge) {
@@ -188,17 +190,21 @@ PartOutput build_barrel_and_hopper(const params::FeedZoneSpec& spec, const CadOp
     return 0;
   });
   const auto bore_surfaces = boundary_surfaces(bore);
-  std::vector<int> openings;  // the throat's top (into the hopper) and the outlet end
+  // Openings: the throat's top (into the hopper) and the outlet end, which is one face, or
+  // several when the grooves run to the end of the section (each groove ends in its own).
+  std::vector<int> openings;
+  int throat_faces = 0, outlet_faces = 0;
   for (int s : bore_surfaces) {
-    if (is_flat(s, 1, d.r_outer) || is_flat(s, 2, d.length)) openings.push_back(s);
+    if (is_flat(s, 1, d.r_outer)) openings.push_back(s), ++throat_faces;
+    if (is_flat(s, 2, d.length)) openings.push_back(s), ++outlet_faces;
   }
-  if (openings.size() != 2) {
-    throw core::DesignError(
-        fmt::format("bore: found {} opening faces instead of 2 (throat top, outlet)", openings.size()));
+  if (throat_faces != 1 || outlet_faces < 1) {
+    throw core::DesignError(fmt::format("bore: found {} throat and {} outlet faces instead of 1 and at least 1",
+                                        throat_faces, outlet_faces));
   }
   auto bore_mesh = surface_triangles(bore_surfaces);
   output.meshes.push_back({"bore_solid", "closed bore (particle space), for the checks", bore_mesh,
-                           solid(max_edge, bore_volume_occ, geometry::bore_volume(spec)), false});
+                           solid(spec, max_edge, bore_volume_occ, geometry::bore_volume(spec)), false});
   output.meshes.push_back({"barrel_bore",
                            "bore surface the particles touch: back wall, filling zone, cone, grooves, "
                            "throat; open at the hopper and the outlet",
@@ -269,7 +275,8 @@ PartOutput build_barrel_and_hopper(const params::FeedZoneSpec& spec, const CadOp
     if (is_flat(s, 1, y0) || is_flat(s, 1, y1)) cavity_ends.push_back(s);
   }
   output.meshes.push_back({"hopper_solid", "hopper part, for the checks",
-                           surface_triangles(boundary_surfaces(hopper_solid)), solid(max_edge, hopper_volume), false});
+                           surface_triangles(boundary_surfaces(hopper_solid)), solid(spec, max_edge, hopper_volume),
+                           false});
   output.meshes.push_back({"hopper_walls", "inner walls of the hopper funnel (open top and bottom)",
                            surface_triangles(surfaces_except(cavity_surfaces, cavity_ends)), surface(max_edge), true});
   output.meshes.push_back({"outlet", "planar outlet disk at the end of the section: counts the mass flow",
@@ -337,7 +344,7 @@ PartOutput build_screw(const params::FeedZoneSpec& spec, const CadOptions& optio
   auto screw_mesh =
       log.run("extract screw mesh", limit, [&] { return surface_triangles(boundary_surfaces(screw_volume)); });
   output.meshes.push_back({"screw", "screw surface (closed): root, flights, ends", std::move(screw_mesh),
-                           solid(spec.mesh.max_size, volume, geometry::screw_volume(spec)), true});
+                           solid(spec, spec.mesh.max_size, volume, geometry::screw_volume(spec)), true});
   output.volumes.push_back({"screw", volume, geometry::screw_volume(spec), kScrewVolumeTolerance});
   return output;
 }

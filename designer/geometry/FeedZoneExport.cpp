@@ -126,7 +126,7 @@ ExportResult export_feed_zone(const params::FeedZoneSpec& spec, const ExportOpti
   json report = {{"units", {{"length", "mm"}, {"area", "mm2"}, {"volume", "mm3"}}},
                  {"mesh_max_size_mm", spec.mesh.max_size * 1e3},
                  {"points_per_circle", spec.mesh.points_per_circle},
-                 {"volume_tolerance", mesh::kVolumeTolerance},
+                 {"volume_tolerance", mesh::volume_tolerance(spec.mesh.points_per_circle)},
                  {"min_angle_deg", mesh::kMinAngleDeg},
                  {"meshes", json::array()},
                  {"cad", json::array()}};

@@ -226,14 +226,20 @@ MeshReport check(const TriangleMesh& mesh, const std::string& name, const MeshRe
     const auto compare = [&](std::string check_name, std::optional<double> reference) {
       if (!reference) return;
       const double deviation = (*report.volume - *reference) / *reference;
-      add(std::move(check_name), std::abs(deviation) <= kVolumeTolerance,
-          fmt::format("mesh {:.6g} mm3 vs {:.6g} mm3 ({:+.3f} %, limit {} %)", *report.volume * 1e9, *reference * 1e9,
-                      100 * deviation, 100 * kVolumeTolerance));
+      const double limit = requirements.volume_tolerance;
+      add(std::move(check_name), std::abs(deviation) <= limit,
+          fmt::format("mesh {:.6g} mm3 vs {:.6g} mm3 ({:+.3f} %, limit {:.3g} %)", *report.volume * 1e9,
+                      *reference * 1e9, 100 * deviation, 100 * limit));
     };
     compare("volume_vs_cad", requirements.cad_volume);
     compare("volume_vs_closed_form", requirements.closed_form_volume);
   }
   return report;
+}
+
+double volume_tolerance(int points_per_circle) {
+  const double angle = 2 * std::numbers::pi / std::max(points_per_circle, 3);
+  return std::max(kVolumeTolerance, 1.25 * angle * angle / 6);
 }
 
 }  // namespace designer::mesh

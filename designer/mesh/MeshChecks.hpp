@@ -22,11 +22,17 @@ inline constexpr double kMinAngleDeg = 1.0;
 /// Relative volume tolerance against the CAD solid and the closed form.
 inline constexpr double kVolumeTolerance = 0.005;
 
+/// The volume tolerance for curved faces meshed with `points_per_circle` edges per full
+/// circle: 0.5 %, or 1.25 x the chord deficit of an N-gon, (2 pi / N)^2 / 6, if larger
+/// (coarse simulation meshes; at the default N = 40 it is 0.5 %).
+[[nodiscard]] double volume_tolerance(int points_per_circle);
+
 struct MeshRequirements {
   MeshKind kind = MeshKind::surface;
-  double max_edge = 0;                       ///< m; 0 = no limit
-  std::optional<double> cad_volume;          ///< m³, from OCC mass properties (solids)
-  std::optional<double> closed_form_volume;  ///< m³, derived independently (solids)
+  double max_edge = 0;                         ///< m; 0 = no limit
+  std::optional<double> cad_volume;            ///< m³, from OCC mass properties (solids)
+  std::optional<double> closed_form_volume;    ///< m³, derived independently (solids)
+  double volume_tolerance = kVolumeTolerance;  ///< relative, for both volume checks
 };
 
 struct CheckResult {

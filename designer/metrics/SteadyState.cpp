@@ -46,7 +46,7 @@ double t975(int dof) {
   return 1.959964 + 2.37 / dof;  // asymptotic, within 0.1 % beyond 30
 }
 
-SteadyEstimate estimate_steady(const std::vector<double>& x, int min_batches) {
+SteadyEstimate estimate_steady(const std::vector<double>& x, int max_batches, int min_batch_size) {
   SteadyEstimate e;
   if (x.size() < 10) {
     e.reason = "too short";
@@ -69,8 +69,9 @@ SteadyEstimate estimate_steady(const std::vector<double>& x, int min_batches) {
     e.reason = "no flow";
     return e;
   }
-  // Batch means: as many batches as possible up to min_batches, at least 2 samples each.
-  const int batches = static_cast<int>(std::min<size_t>(static_cast<size_t>(min_batches), n / 2));
+  // Batch means: as many batches as possible up to max_batches, each min_batch_size long.
+  const int batches = static_cast<int>(
+      std::min<size_t>(static_cast<size_t>(max_batches), n / static_cast<size_t>(std::max(min_batch_size, 1))));
   if (batches < 3) {
     e.reason = "too short";
     return e;

@@ -31,9 +31,12 @@ struct SteadyEstimate {
 [[nodiscard]] double t975(int dof);
 
 /// The steady-state estimate of a series of per-interval values (e.g. mass per revolution).
-/// `min_batches` batches of equal size form the interval (10 by default, at least 2 samples
-/// each); a drift of more than 3 half-widths between the window's halves is not steady.
-[[nodiscard]] SteadyEstimate estimate_steady(const std::vector<double>& x, int min_batches = 10);
+/// Up to `max_batches` batches of equal size form the interval (10 by default), each at
+/// least `min_batch_size` samples long (2 by default; one screw revolution for sub-revolution
+/// samples, so that the flight's pulsation averages out within a batch); a drift of more
+/// than 3 half-widths between the window's halves is not steady.
+[[nodiscard]] SteadyEstimate estimate_steady(const std::vector<double>& x, int max_batches = 10,
+                                             int min_batch_size = 2);
 
 /// Stop rule: steady and the relative half-width below `target` (e.g. 0.03).
 [[nodiscard]] bool precise_enough(const SteadyEstimate& e, double target);

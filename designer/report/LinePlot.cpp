@@ -80,8 +80,14 @@ std::string line_plot(const PlotSpec& spec) {
     } else if (points.size() > 1) {
       svg.polyline(points, stroke, false);
     }
-    svg.line(left + w - 170, legend_y - 4, left + w - 146, legend_y - 4, stroke);
-    svg.text(left + w - 140, legend_y, s.label, label);
+    if (s.label.empty()) continue;  // a second line of an entry already listed
+    const double lx = spec.legend_left ? left + 12 : left + w - 170;
+    if (s.markers) {
+      svg.rect(lx + 9, legend_y - 7, 6, 6, fmt::format("fill:{}", s.color));
+    } else {
+      svg.line(lx, legend_y - 4, lx + 24, legend_y - 4, stroke);
+    }
+    svg.text(lx + 30, legend_y, s.label, label);
     legend_y += 18;
   }
   return svg.str();

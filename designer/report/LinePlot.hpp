@@ -8,7 +8,7 @@
 namespace designer::report {
 
 struct Series {
-  std::string label;
+  std::string label;  ///< empty: no legend entry (e.g. the second line of a band)
   std::vector<double> x, y;
   std::string color = "#1f77b4";
   bool markers = false;  ///< points instead of a line
@@ -20,6 +20,7 @@ struct PlotSpec {
   std::string x_label, y_label;
   std::vector<Series> series;
   double width = 720, height = 440;
+  bool legend_left = false;  ///< legend in the top-left corner (default top-right)
 };
 
 /// The plot as a standalone SVG document.

@@ -1,0 +1,607 @@
+#include "designer/conveying/Conveying.hpp"
+
+#include <fmt/format.h>
+
+#include <unistd.h>
+#include <algorithm>
+#include <cctype>
+#include <chrono>
+#include <cmath>
+#include <ctime>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <numbers>
+#include <sstream>
+
+#include "designer/core/Error.hpp"
+#include "designer/core/Hash.hpp"
+#include "designer/core/Interrupt.hpp"
+#include "designer/core/StagingDir.hpp"
+#include "designer/core/Text.hpp"
+#include "designer/dem/Engine.hpp"
+#include "designer/dem/MaterialBlock.hpp"
+#include "designer/geometry/FeedZoneExport.hpp"
+#include "designer/params/Study.hpp"
+#include "designer/report/LinePlot.hpp"
+
+namespace designer::conveying {
+namespace {
+
+namespace fs = std::filesystem;
+using json = nlohmann::json;
+using core::format_number;
+using materials::Material;
+using params::Fidelity;
+
+constexpr double kFeedSpeed = 0.2;        ///< m/s, particles leave the insertion face downwards
+constexpr double kFeedFactor = 10.0;      ///< feed rate over the screw's capacity at eta = 1
+constexpr double kCurvatureDeg = 10;      ///< mesh curvature for contact history (docs/engine.md)
+constexpr double kPrefillFraction = 0.4;  ///< of the centres' space; insert/pack places what fits
+constexpr double kSettleTau = 0.01;       ///< s, drag time constant while the pre-fill settles
+constexpr const char* kSeries = "throughput.txt";
+constexpr const char* kControl = "control.in";
+constexpr const char* kMetrics = "metrics.json";
+
+double revolution_period(double rpm) {
+  return 60.0 / rpm;
+}
+
+// Time step: the fraction of the contact time of the stiffest spring at the scaled
+// stiffness, rounded down so that a whole number of steps makes one sample.
+struct Stepping {
+  double dt = 0;
+  int chunk_steps = 0;  ///< steps per sample
+};
+
+Stepping stepping(const Request& r) {
+  const auto& s = r.settings;
+  const double dt_max = s.dt_fraction * materials::contact_time(r.material, 1.0 / s.stiffness_scale);
+  const double sample_time = revolution_period(r.rpm) / s.samples_per_revolution;
+  Stepping out;
+  // Even, so that the two pre-fill rounds of half a sample each end on a sample boundary
+  // (fix print writes on multiples of its period).
+  out.chunk_steps = 2 * static_cast<int>(std::ceil(sample_time / dt_max / 2));
+  out.dt = sample_time / out.chunk_steps;
+  return out;
+}
+
+std::string spec_text(const params::FeedZoneSpec& spec) {
+  params::Study study;
+  study.name = "simulated";
+  study.geometry = spec;
+  return params::dump_study(study);
+}
+
+// The meshes of the simulated section, built once per section (geometry/<hash>/).
+fs::path meshes_for(const params::FeedZoneSpec& spec, const Context& c) {
+  const fs::path dir = c.out / "geometry" / core::content_hash(spec_text(spec));
+  if (fs::exists(dir / "mesh_report.json")) return dir;
+  if (c.say) c.say(fmt::format("building the section's meshes -> {}", dir.string()));
+  fs::create_directories(dir.parent_path());
+  core::StagingDir staging(dir);
+  geometry::ExportOptions options;
+  options.step = false;  // the simulation needs meshes; `designer export` writes the CAD files
+  (void)geometry::export_feed_zone(spec, options, staging.path());
+  core::write_file_atomic(staging.path() / "study.toml", spec_text(spec));
+  staging.commit();
+  return dir;
+}
+
+struct Box {
+  double lo[3] = {INFINITY, INFINITY, INFINITY};
+  double hi[3] = {-INFINITY, -INFINITY, -INFINITY};
+};
+
+// Union of the bounding boxes (m) of the meshes particles can reach, from mesh_report.json.
+Box mesh_box(const fs::path& geometry_dir) {
+  const json report = json::parse(core::read_text_file(geometry_dir / "mesh_report.json", "mesh report"));
+  Box box;
+  for (const auto& m : report.at("meshes")) {
+    const std::string name = m.at("name");
+    if (name != "barrel_bore" && name != "hopper_walls" && name != "screw" && name != "insertion") continue;
+    for (int i = 0; i < 3; ++i) {
+      box.lo[i] = std::min(box.lo[i], m.at("bbox_mm").at("min")[i].get<double>() * 1e-3);
+      box.hi[i] = std::max(box.hi[i], m.at("bbox_mm").at("max")[i].get<double>() * 1e-3);
+    }
+  }
+  if (!std::isfinite(box.lo[0])) {
+    throw core::DesignError(
+        fmt::format("{}: no barrel, hopper or screw mesh", (geometry_dir / "mesh_report.json").string()));
+  }
+  return box;
+}
+
+// The series the template writes: time, cumulative outflow, particles. A partly written
+// last line (the engine is still writing) is ignored.
+struct Series {
+  std::vector<double> time, out, inside_n;
+};
+
+Series read_series(const fs::path& path) {
+  Series s;
+  std::ifstream in(path);
+  std::string line;
+  while (std::getline(in, line)) {
+    if (line.empty() || !(std::isdigit(static_cast<unsigned char>(line[0])) || line[0] == '-')) continue;  // title
+    std::istringstream row(line);
+    double t = 0, out = 0, out_n = 0, inside = 0, inside_n = 0;
+    if (!(row >> t >> out >> out_n >> inside >> inside_n)) break;
+    s.time.push_back(t);
+    s.out.push_back(out);
+    s.inside_n.push_back(inside_n);
+  }
+  return s;
+}
+
+// Mass per sample interval, expressed per revolution (kg/rev), from the cumulative series.
+std::vector<double> sample_rates(const Series& s, const Request& r) {
+  if (s.time.empty()) return {};
+  std::vector<double> time{0.0}, out{0.0};
+  time.insert(time.end(), s.time.begin(), s.time.end());
+  out.insert(out.end(), s.out.begin(), s.out.end());
+  const int n = r.settings.samples_per_revolution;
+  auto x = metrics::increments_per_period(time, out, revolution_period(r.rpm) / n);
+  for (double& v : x) v *= n;
+  return x;
+}
+
+// The first sample with any outflow: the start-up before it (filling the channel) is no
+// candidate for the steady window, and MSER-5 then only has to find the end of the ramp.
+size_t first_flow(const std::vector<double>& x) {
+  const auto it = std::find_if(x.begin(), x.end(), [](double v) { return v > 0; });
+  return static_cast<size_t>(it - x.begin());
+}
+
+metrics::SteadyEstimate steady_part(const std::vector<double>& x, const Request& r) {
+  const size_t from = first_flow(x);
+  if (from >= x.size()) {
+    metrics::SteadyEstimate e;
+    e.reason = "no flow";
+    return e;
+  }
+  auto e = metrics::estimate_steady(std::vector<double>(x.begin() + static_cast<long>(from), x.end()), 10,
+                                    r.settings.samples_per_revolution);
+  e.start += from;
+  return e;
+}
+
+// The stop rule, checked while the engine runs: the interval is tight, or nothing came out
+// long after it should have.
+bool should_stop(const fs::path& work_dir, const Request& r, std::string& why) {
+  const Series s = read_series(work_dir / kSeries);
+  if (s.time.empty()) return false;
+  const double revolutions = s.time.back() / revolution_period(r.rpm);
+  if (s.out.back() <= 0 && revolutions >= r.settings.jam_revolutions) {
+    why = "jammed";
+    return true;
+  }
+  if (revolutions < r.settings.min_revolutions) return false;
+  const auto e = steady_part(sample_rates(s, r), r);
+  if (metrics::precise_enough(e, r.settings.ci_target)) {
+    why = "precise";
+    return true;
+  }
+  return false;
+}
+
+void request_stop(const fs::path& work_dir, const std::string& why) {
+  core::write_file_atomic(work_dir / kControl,
+                          fmt::format("# written by designer: stop ({})\nvariable keep_running equal 0\n", why));
+}
+
+std::string iso_time_now() {
+  const std::time_t now = std::time(nullptr);
+  char buffer[32];
+  std::strftime(buffer, sizeof buffer, "%Y-%m-%dT%H:%M:%SZ", std::gmtime(&now));
+  return buffer;
+}
+
+Status from_run(dem::RunStatus s) {
+  switch (s) {
+    case dem::RunStatus::finished:
+      return Status::ok;
+    case dem::RunStatus::lost_atoms:
+      return Status::lost_atoms;
+    case dem::RunStatus::interrupted:
+      return Status::interrupted;
+    default:
+      return Status::failed;
+  }
+}
+
+json settings_json(const Settings& s) {
+  return {{"fidelity", std::string(params::fidelity_name(s.fidelity))},
+          {"section_beyond_cone_m", s.section_beyond_cone},
+          {"hopper_height_m", s.hopper_height},
+          {"filling_length_m", s.filling_length},
+          {"points_per_circle", s.points_per_circle},
+          {"stiffness_scale", s.stiffness_scale},
+          {"dt_fraction", s.dt_fraction},
+          {"samples_per_revolution", s.samples_per_revolution},
+          {"min_revolutions", s.min_revolutions},
+          {"max_revolutions", s.max_revolutions},
+          {"ci_target", s.ci_target},
+          {"jam_revolutions", s.jam_revolutions}};
+}
+
+json metrics_json(const Result& r, const Request& q) {
+  return {{"status", std::string(status_name(r.status))},
+          {"reason", r.reason},
+          {"material", q.material.name},
+          {"shape", std::string(materials::shape_name(q.shape))},
+          {"fidelity", std::string(params::fidelity_name(q.settings.fidelity))},
+          {"rpm", q.rpm},
+          {"seed", q.seed},
+          {"m_rev_g", r.m_rev * 1e3},
+          {"m_rev_ci95_g", r.m_rev_half_width * 1e3},
+          {"m_rev_ci95_relative", r.m_rev > 0 ? r.m_rev_half_width / r.m_rev : 0.0},
+          {"ci_target", q.settings.ci_target},
+          {"ci_target_met", r.ci_target_met},
+          {"mass_flow_kg_h", r.mass_flow * 3600},
+          {"eta", r.eta},
+          {"simulated_time_s", r.simulated_time},
+          {"revolutions", r.revolutions},
+          {"window_revolutions", {r.window_start_rev, r.window_end_rev}},
+          {"batches", r.estimate.batches},
+          {"drift_half_widths", r.estimate.drift},
+          {"particles_in_domain", r.particles},
+          {"particle_steps", r.particle_steps},
+          {"engine_wall_s", r.engine_wall_s},
+          {"total_wall_s", r.total_wall_s}};
+}
+
+std::string series_csv(const Result& r, double rpm) {
+  std::string out = "time_s,revolutions,out_g,rate_g_per_rev,in_window\n";
+  const double period = revolution_period(rpm);
+  const size_t n = r.sample_rate.size();
+  for (size_t i = 0; i < r.sample_time.size(); ++i) {
+    const bool window = r.status == Status::ok && i >= r.estimate.start && i < n;
+    out += fmt::format("{},{},{},{},{}\n", format_number(r.sample_time[i]), format_number(r.sample_time[i] / period),
+                       format_number(r.sample_out[i] * 1e3), i < n ? format_number(r.sample_rate[i] * 1e3) : "",
+                       window ? 1 : 0);
+  }
+  return out;
+}
+
+std::string series_svg(const Result& r, const Request& q) {
+  const double period = revolution_period(q.rpm);
+  report::PlotSpec plot;
+  plot.title = fmt::format("{} ({}, {}, {} rpm): {}", q.material.name, materials::shape_name(q.shape),
+                           params::fidelity_name(q.settings.fidelity), format_number(q.rpm),
+                           r.status == Status::ok
+                               ? fmt::format("m_rev = {:.3f} ± {:.3f} g/rev", r.m_rev * 1e3, r.m_rev_half_width * 1e3)
+                               : std::string(status_name(r.status)));
+  plot.x_label = "screw revolutions";
+  plot.legend_left = true;
+  plot.y_label = "cumulative outflow / 10 [g]   and   rate [g/rev]";
+  report::Series cumulative{"cumulative outflow / 10 [g]", {}, {}, "#1f77b4"};
+  for (size_t i = 0; i < r.sample_time.size(); ++i) {
+    cumulative.x.push_back(r.sample_time[i] / period);
+    cumulative.y.push_back(r.sample_out[i] * 1e3 / 10);
+  }
+  report::Series rate{
+      "rate per 1/" + std::to_string(q.settings.samples_per_revolution) + " rev [g/rev]", {}, {}, "#ff7f0e", true};
+  const double step = 1.0 / q.settings.samples_per_revolution;
+  for (size_t i = 0; i < r.sample_rate.size(); ++i) {
+    rate.x.push_back(static_cast<double>(i + 1) * step);
+    rate.y.push_back(r.sample_rate[i] * 1e3);
+  }
+  plot.series = {cumulative, rate};
+  if (r.status == Status::ok) {
+    const double top =
+        std::max(*std::max_element(rate.y.begin(), rate.y.end()), cumulative.y.empty() ? 0.0 : cumulative.y.back());
+    report::Series window{"steady window", {r.window_start_rev, r.window_start_rev}, {0, top}, "#2ca02c"};
+    window.dashed = true;
+    report::Series window_end{"", {r.window_end_rev, r.window_end_rev}, {0, top}, "#2ca02c"};
+    window_end.dashed = true;
+    const double lo = (r.m_rev - r.m_rev_half_width) * 1e3, hi = (r.m_rev + r.m_rev_half_width) * 1e3;
+    report::Series band_lo{"95 % interval of m_rev", {r.window_start_rev, r.window_end_rev}, {lo, lo}, "#d62728"};
+    report::Series band_hi{"", {r.window_start_rev, r.window_end_rev}, {hi, hi}, "#d62728"};
+    plot.series.insert(plot.series.end(), {window, window_end, band_lo, band_hi});
+  }
+  return report::line_plot(plot);
+}
+
+}  // namespace
+
+std::string_view status_name(Status status) {
+  switch (status) {
+    case Status::ok:
+      return "ok";
+    case Status::not_steady:
+      return "not steady";
+    case Status::jammed:
+      return "jammed";
+    case Status::lost_atoms:
+      return "lost atoms";
+    case Status::failed:
+      return "failed";
+    case Status::interrupted:
+      return "interrupted";
+  }
+  return "?";
+}
+
+Settings settings_for(Fidelity fidelity) {
+  Settings s;
+  s.fidelity = fidelity;
+  switch (fidelity) {
+    case Fidelity::smoke:
+      // Mechanics only: a short filling zone under a low hopper, the cone and half a
+      // diameter of grooved bore, coarser curved faces, very soft contacts, a few turns.
+      s.section_beyond_cone = 17.5e-3;
+      s.filling_length = 40e-3;
+      s.hopper_height = 15e-3;
+      s.points_per_circle = 16;
+      s.stiffness_scale = 1e-5;
+      s.dt_fraction = 0.15;
+      s.min_revolutions = 4;
+      s.max_revolutions = 6;
+      s.ci_target = 0.5;
+      s.jam_revolutions = 3;
+      break;
+    case Fidelity::fast:
+      // The realistic section: the whole filling zone, the cone and one diameter of
+      // grooved bore under a low hopper; 1/2000 of the calibrated stiffness; stop at ±3 %
+      // (docs/conveying.md says what each choice does).
+      s.section_beyond_cone = 35e-3;
+      s.hopper_height = 15e-3;
+      s.points_per_circle = 16;
+      s.stiffness_scale = 5e-4;
+      s.dt_fraction = 0.15;
+      s.min_revolutions = 4;
+      s.max_revolutions = 16;
+      s.ci_target = 0.03;
+      s.jam_revolutions = 8;
+      break;
+    case Fidelity::paper:
+      // The published set-up: the design as it is, the calibrated stiffness, 32 turns at most.
+      s.stiffness_scale = 1;
+      s.dt_fraction = 0.05;
+      s.samples_per_revolution = 4;
+      s.min_revolutions = 12;
+      s.max_revolutions = 32;
+      s.ci_target = 0.02;
+      s.jam_revolutions = 12;
+      break;
+  }
+  return s;
+}
+
+params::FeedZoneSpec simulated_design(const params::FeedZoneSpec& design, const Settings& s) {
+  params::FeedZoneSpec spec = design;
+  if (s.filling_length > 0 && s.filling_length < spec.barrel.filling_length) {
+    spec.barrel.filling_length = s.filling_length;
+    spec.hopper.opening_length = std::min(spec.hopper.opening_length, 0.75 * s.filling_length);
+    spec.hopper.top_length = std::min(spec.hopper.top_length, 2 * spec.hopper.opening_length);
+  }
+  if (s.hopper_height > 0 && s.hopper_height < spec.hopper.height) {
+    // A lower funnel with the same wall slopes (its top shrinks with it).
+    auto& h = spec.hopper;
+    const double f = s.hopper_height / h.height;
+    h.top_width = h.opening_width + f * (h.top_width - h.opening_width);
+    h.top_length = h.opening_length + f * (h.top_length - h.opening_length);
+    h.height = s.hopper_height;
+  }
+  if (s.section_beyond_cone >= 0) {
+    const double end = params::cone_end(spec.barrel) + s.section_beyond_cone;
+    spec.barrel.length = std::min(spec.barrel.length, end);
+    spec.screw.length = std::min(spec.screw.length, spec.barrel.length);
+    // Grooves longer than the section run to its outlet.
+    auto& grooves = spec.barrel.grooves;
+    grooves.length_beyond_cone =
+        std::min(grooves.length_beyond_cone, spec.barrel.length - params::cone_end(spec.barrel));
+  }
+  if (s.points_per_circle > 0) spec.mesh.points_per_circle = s.points_per_circle;
+  return spec;
+}
+
+double free_area(const params::FeedZoneSpec& d) {
+  const double root = params::screw_root_diameter(d);
+  const double annulus = std::numbers::pi / 4 * (d.barrel.d * d.barrel.d - root * root);
+  return annulus * std::max(0.0, 1.0 - d.screw.flights * d.screw.flight_width / d.screw.pitch);
+}
+
+dem::CaseWriter conveying_case(const Request& r, const fs::path& geometry_dir) {
+  const auto spec = simulated_design(r.design, r.settings);
+  const bool sq = r.shape == materials::Shape::superquadric;
+  const double r_max = dem::largest_radius(r.material, r.shape);
+  const auto st = stepping(r);
+  const Box box = mesh_box(geometry_dir);
+  const double margin = 2 * r_max;
+  const double extrude_length = 3.5 * r_max;  // the insertion volume reaches this far above the face
+  const double period = revolution_period(r.rpm);
+  const double capacity = r.material.bulk_density_estimate * free_area(spec) * spec.screw.pitch / period;
+  const int max_chunks = static_cast<int>(std::ceil(r.settings.max_revolutions * r.settings.samples_per_revolution));
+
+  dem::CaseWriter w("conveying.in");
+  w.text("atom_style", sq ? "superquadric" : "granular", "particle shape");
+  w.text("integrator", sq ? "nve/superquadric integration_scheme 1" : "nve/sphere", "time integration");
+  w.text("surface", sq ? "surface superquadric" : "", "contact detection option of pair and walls");
+  w.number("xlo", box.lo[0] - margin, "m, box: the meshes' extent and two particle radii");
+  w.number("xhi", box.hi[0] + margin, "m");
+  w.number("ylo", box.lo[1] - margin, "m");
+  w.number("yhi", box.hi[1] + extrude_length + margin, "m, above the insertion volume");
+  w.number("zlo", box.lo[2] - margin, "m");
+  w.number("zhi", box.hi[2] + margin, "m, beyond the outlet: particles are removed when they cross it");
+  w.number("skin", r_max, "m, neighbour skin (the largest bounding radius: fewer list rebuilds)");
+  w.number("dt", st.dt,
+           fmt::format("s, at most {} x the contact time at stiffness x{}", format_number(r.settings.dt_fraction),
+                       format_number(r.settings.stiffness_scale)));
+  w.number("rpm", r.rpm, "screw speed, 1/min");
+  w.number("period", period, "s, one screw revolution");
+  w.number("curvature", kCurvatureDeg, "degrees, mesh curvature for contact history across facets");
+  w.number("feed_rate", kFeedFactor * capacity,
+           fmt::format("kg/s, {} x the channel's capacity at eta = 1 ({} kg/m3 bulk)", format_number(kFeedFactor),
+                       format_number(r.material.bulk_density_estimate)));
+  w.number("feed_speed", kFeedSpeed, "m/s, speed of the particles leaving the insertion face");
+  w.number("extrude_length", extrude_length, "m, height of the insertion volume above the face");
+  w.number("seed_insert", dem::seed_prime(100 * r.seed + 71), "insertion seed (prime > 10000)");
+  w.number("prefill_fraction", kPrefillFraction, "volume fraction of the random pre-fill (insert/pack)");
+  w.number("prefill_r_bore", spec.barrel.d / 2 - r_max, "m, pre-fill: inside the nominal bore");
+  w.number("prefill_r_fill", spec.barrel.d_z_max / 2 - r_max, "m, pre-fill: inside the filling zone");
+  w.number("prefill_r_root", params::screw_root_diameter(spec) / 2 + r_max, "m, pre-fill: outside the screw root");
+  w.number("prefill_zlo", r_max, "m, pre-fill: off the back wall");
+  w.number("prefill_z_fill", spec.barrel.filling_length, "m, pre-fill: end of the filling zone");
+  w.number("prefill_zhi", spec.barrel.length - r_max, "m, pre-fill: before the outlet");
+  const double z_open = params::hopper_opening_start(spec);
+  w.number("prefill_xlo", -spec.hopper.opening_width / 2 + r_max, "m, pre-fill: under the hopper opening");
+  w.number("prefill_xhi", spec.hopper.opening_width / 2 - r_max, "m");
+  w.number("prefill_ylo", 0.0, "m, pre-fill: from the axis up (the root region excludes the screw)");
+  w.number("prefill_yhi", params::barrel_outer_diameter(spec.barrel) / 2 + spec.hopper.height - r_max,
+           "m, pre-fill: up to the hopper top");
+  w.number("prefill_z_open", z_open + r_max, "m");
+  w.number("prefill_z_close", z_open + spec.hopper.opening_length - r_max, "m");
+  for (int round = 1; round <= 2; ++round) {
+    w.number(fmt::format("seed_prefill{}", round), dem::seed_prime(100 * r.seed + 71 + round),
+             fmt::format("pre-fill placement seed, round {} (prime > 10000)", round));
+  }
+  w.number("drag_gamma", materials::mean_particle_mass(r.material) / kSettleTau,
+           fmt::format("kg/s, settling drag: mean particle mass / {} s", format_number(kSettleTau)));
+  w.number("settle_steps", st.chunk_steps / 2, "steps of settling per pre-fill round: half a sample");
+  w.number("chunk_steps", st.chunk_steps,
+           fmt::format("steps per sample: 1/{} revolution", r.settings.samples_per_revolution));
+  w.number("thermo_every", st.chunk_steps, "steps between log lines");
+  w.number("max_chunks", max_chunks,
+           fmt::format("samples at most: {} revolutions", format_number(r.settings.max_revolutions)));
+  w.block("materials.in", dem::material_block(r.material, {r.shape, 1.0, r.seed, r.settings.stiffness_scale}));
+  w.block(kControl, "# designer rewrites this file to stop the run\nvariable keep_running equal 1\n");
+  for (const char* mesh : {"barrel_bore", "hopper_walls", "screw", "outlet", "insertion"}) {
+    w.file(std::string(mesh) + ".stl", geometry_dir / "meshes" / (std::string(mesh) + ".stl"));
+  }
+  return w;
+}
+
+Result analyse(const fs::path& folder, const Request& q) {
+  Result r;
+  r.folder = folder;
+  const Series s = read_series(folder / kSeries);
+  const double period = revolution_period(q.rpm);
+  const auto st = stepping(q);
+  r.sample_time = s.time;
+  r.sample_out = s.out;
+  r.sample_rate = sample_rates(s, q);
+  r.simulated_time = s.time.empty() ? 0 : s.time.back();
+  r.revolutions = r.simulated_time / period;
+  for (double n : s.inside_n) r.particle_steps += n * st.chunk_steps;
+  r.estimate = steady_part(r.sample_rate, q);
+  const auto& e = r.estimate;
+  if (s.out.empty() || s.out.back() <= 0) {
+    r.status = Status::jammed;
+    r.reason = fmt::format("no mass left through the outlet in {} revolutions", format_number(r.revolutions));
+    return r;
+  }
+  if (!e.steady) {
+    r.status = Status::not_steady;
+    r.reason = e.reason;
+    return r;
+  }
+  const double per_sample = 1.0 / q.settings.samples_per_revolution;
+  r.status = Status::ok;
+  r.m_rev = e.mean;
+  r.m_rev_half_width = e.half_width;
+  r.mass_flow = r.m_rev / period;
+  const auto spec = simulated_design(q.design, q.settings);
+  r.eta = r.m_rev / (q.material.bulk_density_estimate * free_area(spec) * spec.screw.pitch);
+  r.ci_target_met = metrics::precise_enough(e, q.settings.ci_target);
+  if (!r.ci_target_met) {
+    r.reason = fmt::format("the 95 % interval (±{:.1f} %) is wider than the target ±{:.1f} %",
+                           100 * e.relative_half_width(), 100 * q.settings.ci_target);
+  }
+  r.window_start_rev = static_cast<double>(e.start) * per_sample;
+  r.window_end_rev = static_cast<double>(r.sample_rate.size()) * per_sample;
+  double sum = 0;
+  size_t count = 0;
+  for (size_t i = e.start; i < s.inside_n.size(); ++i) sum += s.inside_n[i], ++count;
+  r.particles = count ? sum / static_cast<double>(count) : 0;
+  return r;
+}
+
+Result simulate(const Request& q, const Context& c) {
+  const auto start = std::chrono::steady_clock::now();
+  const auto spec = simulated_design(q.design, q.settings);
+  const fs::path geometry_dir = meshes_for(spec, c);
+  const dem::CaseWriter writer = conveying_case(q, geometry_dir);
+  const std::string hash = core::content_hash(writer.fingerprint());
+  const fs::path folder = c.out / "runs" / hash;
+
+  dem::RunOptions run = c.run;
+  bool stop_requested = false;
+  double last_report = -1e9;
+  const auto begun = std::chrono::steady_clock::now();
+  run.watch = [&](const fs::path& work_dir) {
+    std::string why;
+    if (!stop_requested && should_stop(work_dir, q, why)) {
+      request_stop(work_dir, why);
+      stop_requested = true;
+      if (c.say) c.say(fmt::format("stopping: {}", why == "precise" ? "the interval is tight enough" : why));
+    }
+    const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - begun).count();
+    if (c.say && elapsed - last_report >= 15) {
+      last_report = elapsed;
+      const Result now = analyse(work_dir, q);
+      std::string estimate = "not steady yet";
+      if (now.status == Status::ok) {
+        estimate = fmt::format("m_rev {:.3f} ± {:.3f} g/rev", now.m_rev * 1e3, now.m_rev_half_width * 1e3);
+      }
+      const double particles = now.sample_time.empty() ? 0 : read_series(work_dir / kSeries).inside_n.back();
+      c.say(fmt::format("  {:5.0f} s: {:.2f} of at most {} revolutions, {:.0f} particles, {:.1f} g out, {}", elapsed,
+                        now.revolutions, format_number(q.settings.max_revolutions), particles,
+                        now.sample_out.empty() ? 0.0 : now.sample_out.back() * 1e3, estimate));
+    }
+  };
+  if (c.say)
+    c.say(fmt::format("run {} ({} {}, {} rpm, seed {}, {})", folder.string(), q.material.name,
+                      materials::shape_name(q.shape), format_number(q.rpm), q.seed,
+                      params::fidelity_name(q.settings.fidelity)));
+  const dem::RunResult ran = dem::run_case(writer, folder, run);
+  if (ran.status == dem::RunStatus::interrupted) throw core::Interrupted{};
+
+  Result r = analyse(ran.folder, q);
+  if (!ran.ok()) {
+    r.status = from_run(ran.status);
+    r.reason = ran.message;
+  }
+  r.folder = ran.folder;
+  r.reused = ran.reused;
+  r.engine_wall_s = ran.wall_s;
+  r.total_wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  if (ran.reused && fs::exists(ran.folder / kMetrics)) {
+    // Finished and recorded before: the record (with the walls of the run that made it) stands.
+    const json old = json::parse(core::read_text_file(ran.folder / kMetrics, "metrics"));
+    r.engine_wall_s = old.value("engine_wall_s", r.engine_wall_s);
+    r.total_wall_s = old.value("total_wall_s", r.total_wall_s);
+    return r;
+  }
+
+  const auto engine = dem::probe_engine(c.run.engine);
+  json provenance = {
+      {"command", c.command_line},
+      {"created", iso_time_now()},
+      {"engine", {{"path", c.run.engine.string()}, {"version", engine.version}}},
+      {"ranks", c.run.ranks},
+      {"fidelity", settings_json(q.settings)},
+      {"material",
+       {{"name", q.material.name},
+        {"file", q.material.file.string()},
+        {"hash", core::content_hash(materials::dump_material(q.material))}}},
+      {"shape", std::string(materials::shape_name(q.shape))},
+      {"rpm", q.rpm},
+      {"seed", q.seed},
+      {"seeds",
+       {{"insertion", dem::seed_prime(100 * q.seed + 71)}, {"distribution", dem::seed_prime(100 * q.seed + 50)}}},
+      {"hashes",
+       {{"case", hash},
+        {"section", core::content_hash(spec_text(spec))},
+        {"design", core::content_hash(spec_text(q.design))}}},
+      {"geometry", geometry_dir.string()},
+      {"simulated_section", spec_text(spec)}};
+  core::write_file_atomic(r.folder / "throughput.csv", series_csv(r, q.rpm));
+  core::write_file_atomic(r.folder / "throughput.svg", series_svg(r, q));
+  core::write_file_atomic(r.folder / "provenance.json", provenance.dump(2) + "\n");
+  // Last: metrics.json marks the evaluation complete.
+  core::write_file_atomic(r.folder / kMetrics, metrics_json(r, q).dump(2) + "\n");
+  return r;
+}
+
+}  // namespace designer::conveying

@@ -1,0 +1,103 @@
+#pragma once
+// One conveying evaluation: a design, a material, a shape, a screw speed and a seed in, the
+// specific throughput m_rev with its 95 % confidence interval (or the reason there is none)
+// out. The stages run one way and each is cached by the hash of its inputs:
+//   design -> simulated section (fidelity cuts) -> meshes (geometry/<hash>/)
+//          -> LIGGGHTS case (templates/conveying.in) -> run (runs/<hash>/, stopped early
+//             once the interval is tight) -> throughput series -> steady state -> metrics.
+// docs/conveying.md describes the set-up and every fidelity choice.
+
+#include <filesystem>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "designer/dem/Runner.hpp"
+#include "designer/materials/Material.hpp"
+#include "designer/metrics/SteadyState.hpp"
+#include "designer/params/FeedZoneSpec.hpp"
+#include "designer/params/Fidelity.hpp"
+
+namespace designer::conveying {
+
+/// What a fidelity means for a conveying simulation (the one place; recorded with results).
+struct Settings {
+  params::Fidelity fidelity = params::Fidelity::fast;
+  /// m, the section ends this far downstream of the cone (grooves then run to the outlet);
+  /// negative: the design's own barrel and screw length.
+  double section_beyond_cone = -1;
+  double hopper_height = -1;   ///< m, funnel height (the stream keeps it full); negative: the design's
+  double filling_length = -1;  ///< m, filling-zone length; negative: the design's
+  int points_per_circle = 0;   ///< mesh refinement on curved faces; 0: the design's
+  double stiffness_scale = 1;  ///< factor on k11 and F12 (dt grows with 1/sqrt of it)
+  double dt_fraction = 0.05;   ///< time step as a fraction of the contact time
+  int samples_per_revolution = 4;
+  double min_revolutions = 4;   ///< never stop before
+  double max_revolutions = 32;  ///< stop here at the latest (the paper: 32 = 19.2 s at 100 rpm)
+  double ci_target = 0.03;      ///< stop once the 95 % half-width is below this fraction of m_rev
+  double jam_revolutions = 10;  ///< nothing out after this many revolutions: jammed
+};
+
+[[nodiscard]] Settings settings_for(params::Fidelity fidelity);
+
+/// The design as simulated at these settings (a shorter section, a lower hopper).
+[[nodiscard]] params::FeedZoneSpec simulated_design(const params::FeedZoneSpec& design, const Settings& settings);
+
+struct Request {
+  params::FeedZoneSpec design;
+  materials::Material material;
+  materials::Shape shape = materials::Shape::sphere;
+  Settings settings;
+  double rpm = 100;
+  int seed = 1;
+};
+
+/// Where and how evaluations run.
+struct Context {
+  std::filesystem::path out;                    ///< results/<study>: geometry/ and runs/ live here
+  dem::RunOptions run;                          ///< engine, ranks, timeout
+  std::string command_line;                     ///< for provenance.json
+  std::function<void(const std::string&)> say;  ///< progress lines for the user
+};
+
+/// How an evaluation ended. Only `ok` carries a number.
+enum class Status { ok, not_steady, jammed, lost_atoms, failed, interrupted };
+[[nodiscard]] std::string_view status_name(Status status);
+
+struct Result {
+  Status status = Status::failed;
+  std::string reason;           ///< why not ok (or a note, e.g. the interval target was not reached)
+  double m_rev = 0;             ///< kg per revolution (mean over the steady window)
+  double m_rev_half_width = 0;  ///< kg, 95 % confidence half-width
+  double mass_flow = 0;         ///< kg/s
+  double eta = 0;               ///< conveying efficiency m_rev / (rho_bulk A_free lead)
+  bool ci_target_met = false;
+  double simulated_time = 0;  ///< s
+  double revolutions = 0;
+  double window_start_rev = 0, window_end_rev = 0;
+  double particles = 0;       ///< mean number in the domain over the window
+  double particle_steps = 0;  ///< sum over the run of particles x steps
+  double engine_wall_s = 0;   ///< the LIGGGHTS run
+  double total_wall_s = 0;    ///< this evaluation, geometry and analysis included
+  bool reused = false;        ///< the run had finished before
+  metrics::SteadyEstimate estimate;
+  std::vector<double> sample_time, sample_out, sample_rate;  ///< series (s, kg, kg/rev per sample)
+  std::filesystem::path folder;                              ///< the run folder
+};
+
+/// Runs (or re-uses) one evaluation and writes into its run folder: throughput.csv,
+/// throughput.svg, metrics.json, provenance.json (each written atomically). Throws
+/// core::Interrupted on Ctrl-C and core::DesignError when the geometry cannot be built.
+[[nodiscard]] Result simulate(const Request& request, const Context& context);
+
+/// The LIGGGHTS case of a request with its meshes from `geometry_dir` (tested as golden text).
+[[nodiscard]] dem::CaseWriter conveying_case(const Request& request, const std::filesystem::path& geometry_dir);
+
+/// Free channel cross-section of the nominal bore, m²: the annulus between root and bore
+/// less the flights' axial share. eta's denominator.
+[[nodiscard]] double free_area(const params::FeedZoneSpec& design);
+
+/// The analysis of a finished or running case folder's throughput.txt (no engine needed).
+[[nodiscard]] Result analyse(const std::filesystem::path& run_folder, const Request& request);
+
+}  // namespace designer::conveying

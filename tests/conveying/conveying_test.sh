@@ -1,0 +1,70 @@
+#!/usr/bin/env bash
+# A conveying simulation with the real engine at smoke fidelity (about 40 s on 2 cores):
+# mass is conveyed, m_rev has a finite confidence interval, every result file is written
+# and nothing is left half-written; a repeated command re-uses the run; bad input exits 2
+# naming the parameter and writes nothing.
+# Usage: conveying_test.sh <designer> <source dir>
+set -uo pipefail
+designer=$1
+source_dir=$2
+source "$(dirname "$0")/../lib.sh"
+out=$work/sim
+# The standard feed zone (38 mm) holds the fewest particles: the quickest real run.
+args=(simulate --study "$source_dir/sweeps/default.toml" --dz-max 38 --material pe-hd-virgin --fidelity smoke
+      --ranks 2 --out "$out")
+
+"$designer" "${args[@]}" > "$work/run.txt" 2>&1
+status=$?
+metrics=$(ls "$out"/runs/*/metrics.json 2>/dev/null | head -1)
+folder=$(dirname "${metrics:-x}")
+[[ $status -eq 0 && -s "$metrics" ]] && pass "simulate finishes and writes metrics.json" ||
+  { fail "simulate (exit $status)"; cat "$work/run.txt"; }
+field() { python3 -c "import json,sys; print(json.load(open(sys.argv[1]))[sys.argv[2]])" "$metrics" "$1"; }
+m_rev=$(field m_rev_g 2>/dev/null)
+ci=$(field m_rev_ci95_g 2>/dev/null)
+awk -v m="$m_rev" -v c="$ci" 'BEGIN { exit !(m > 0.5 && c > 0 && c < m) }' &&
+  pass "mass is conveyed: m_rev $m_rev g/rev, 95 % interval ±$ci (finite, narrower than m_rev)" ||
+  { fail "m_rev '$m_rev' ± '$ci'"; cat "$work/run.txt"; }
+[[ $(field status 2>/dev/null) == ok ]] && grep -q "^m_rev .* g/rev (95 % interval" "$work/run.txt" &&
+  grep -q "^mass flow .* kg/h" "$work/run.txt" && grep -q "^eta " "$work/run.txt" &&
+  pass "status ok; prints m_rev, mass flow and eta" || { fail "printed result"; cat "$work/run.txt"; }
+for f in throughput.csv throughput.svg provenance.json log.liggghts conveying.in vars.in materials.in STATUS.json; do
+  [[ -s "$folder/$f" ]] || { fail "$f missing in the run folder"; continue; }
+done
+[[ -s "$folder/throughput.csv" && -s "$folder/provenance.json" ]] && pass "series, plot, provenance and log are in the run folder"
+grep -q "steady window" "$folder/throughput.svg" && pass "the plot marks the steady window" || fail "the plot marks the steady window"
+python3 - "$folder/provenance.json" <<'PY' && pass "provenance names engine, command, seeds, fidelity and hashes" || fail "provenance"
+import json, sys
+p = json.load(open(sys.argv[1]))
+assert "LIGGGHTS" in p["engine"]["version"], p["engine"]
+assert "simulate" in p["command"]
+assert p["seeds"]["insertion"] > 10000
+assert p["fidelity"]["fidelity"] == "smoke"
+assert len(p["hashes"]["case"]) == 16
+PY
+# Atomic results: no staging folders or temporary files are left behind.
+leftovers=$(find "$out" -name '*.partial-*' -o -name '*.tmp*' | head -3)
+[[ -z "$leftovers" ]] && pass "nothing half-written is left" || fail "left behind: $leftovers"
+# The stop rule ended the run before the preset's maximum (6 revolutions) or at it.
+revs=$(field revolutions)
+awk -v r="$revs" 'BEGIN { exit !(r >= 4 && r <= 6.001) }' && pass "ran $revs revolutions (stop rule between 4 and 6)" ||
+  fail "revolutions $revs"
+
+# --- the same command again re-uses the finished run --------------------------------------
+start=$(date +%s)
+"$designer" "${args[@]}" > "$work/again.txt" 2>&1
+status=$?
+[[ $status -eq 0 ]] && grep -q "re-used" "$work/again.txt" && [[ $(( $(date +%s) - start )) -lt 10 ]] &&
+  grep -q "^m_rev  *$(printf '%.3f' "$m_rev")" "$work/again.txt" &&
+  pass "a repeated command re-uses the run and prints the same m_rev" || { fail "re-use (exit $status)"; cat "$work/again.txt"; }
+
+# --- bad input: exit 2, parameter named, nothing written ---------------------------------
+"$designer" simulate --material pe-hd-virgin --rpm 1000 --fidelity quick --out "$work/bad" > "$work/bad.txt" 2>&1
+[[ $? -eq 2 ]] && grep -q -- "--rpm = 1000: must be in 10..300 1/min" "$work/bad.txt" &&
+  grep -q -- "--fidelity = quick: unknown fidelity (allowed: smoke, fast, paper)" "$work/bad.txt" && [[ ! -e "$work/bad" ]] &&
+  pass "bad --rpm and --fidelity exit 2, named with their allowed values, nothing written" ||
+  { fail "bad input"; cat "$work/bad.txt"; }
+"$designer" simulate --material pe-hd-nothing --out "$work/bad" > "$work/bad2.txt" 2>&1
+[[ $? -eq 2 ]] && grep -q "pe-hd-nothing" "$work/bad2.txt" && [[ ! -e "$work/bad" ]] &&
+  pass "an unknown material exits 2 and names it" || { fail "unknown material"; cat "$work/bad2.txt"; }
+finish

@@ -1,0 +1,166 @@
+// The conveying evaluation without the engine: the generated LIGGGHTS case against golden
+// files, the fidelity's section cuts, and the analysis of throughput series with known
+// answers. tests/conveying/conveying_test.sh runs the same code with the real engine.
+// DESIGNER_UPDATE_GOLDEN=1 rewrites the golden files (review the diff before committing).
+
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <random>
+
+#include "designer/conveying/Conveying.hpp"
+#include "designer/dem/Case.hpp"
+#include "designer/params/FeedZoneSpec.hpp"
+
+namespace designer::conveying {
+namespace {
+
+namespace fs = std::filesystem;
+
+std::string read(const fs::path& p) {
+  std::ifstream in(p);
+  return {std::istreambuf_iterator<char>(in), {}};
+}
+
+void write(const fs::path& p, const std::string& text) {
+  fs::create_directories(p.parent_path());
+  std::ofstream(p) << text;
+}
+
+fs::path temp_dir(const std::string& name) {
+  const fs::path dir = fs::temp_directory_path() / ("designer-conveying-" + name + "-" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  return dir;
+}
+
+Request smoke_request() {
+  Request r;
+  r.material = materials::find_material(fs::path(DESIGNER_SOURCE_DIR) / "materials", "pe-hd-virgin");
+  r.settings = settings_for(params::Fidelity::smoke);
+  return r;
+}
+
+// A geometry folder as export_feed_zone leaves it, with tiny stand-in meshes (the case
+// only copies them) and the bounding boxes the case reads.
+fs::path fake_geometry(const fs::path& dir) {
+  write(dir / "mesh_report.json", R"({"meshes": [
+    {"name": "barrel_bore", "bbox_mm": {"min": [-28, -28, 0], "max": [28, 40, 140]}},
+    {"name": "hopper_walls", "bbox_mm": {"min": [-20, 40, 10], "max": [20, 55, 70]}},
+    {"name": "screw", "bbox_mm": {"min": [-17.2, -17.2, 0], "max": [17.2, 17.2, 140]}},
+    {"name": "insertion", "bbox_mm": {"min": [-18, 53.5, 12], "max": [18, 53.5, 68]}},
+    {"name": "outlet", "bbox_mm": {"min": [-17.5, -17.5, 140], "max": [17.5, 17.5, 140]}}]})");
+  for (const char* m : {"barrel_bore", "hopper_walls", "screw", "outlet", "insertion"}) {
+    write(dir / "meshes" / (std::string(m) + ".stl"), std::string("solid ") + m + "\nendsolid " + m + "\n");
+  }
+  return dir;
+}
+
+TEST(Conveying, CaseMatchesTheGoldenFiles) {
+  const fs::path dir = temp_dir("case");
+  const auto w = conveying_case(smoke_request(), fake_geometry(dir / "geometry"));
+  w.write(dir / "case");
+  const fs::path golden = fs::path(DESIGNER_SOURCE_DIR) / "tests" / "golden" / "conveying";
+  for (const char* file : {"vars.in", "materials.in", "control.in"}) {
+    const std::string generated = read(dir / "case" / file);
+    if (std::getenv("DESIGNER_UPDATE_GOLDEN")) write(golden / file, generated);
+    EXPECT_EQ(generated, read(golden / file)) << file << " differs from tests/golden/conveying/" << file;
+  }
+  EXPECT_EQ(read(dir / "case" / "conveying.in"), read(dem::templates_folder() / "conveying.in"));
+  EXPECT_TRUE(fs::exists(dir / "case" / "screw.stl"));
+  fs::remove_all(dir);
+}
+
+TEST(Conveying, EveryInputChangesTheCaseHash) {
+  const fs::path dir = temp_dir("hash");
+  const fs::path geometry = fake_geometry(dir);
+  const auto base = smoke_request();
+  auto faster = base, other_seed = base, superquadric = base;
+  faster.rpm = 120;
+  other_seed.seed = 2;
+  superquadric.shape = materials::Shape::superquadric;
+  const std::string a = conveying_case(base, geometry).fingerprint();
+  EXPECT_EQ(a, conveying_case(base, geometry).fingerprint());
+  for (const auto& r : {faster, other_seed, superquadric}) EXPECT_NE(a, conveying_case(r, geometry).fingerprint());
+  fs::remove_all(dir);
+}
+
+TEST(Conveying, FidelityCutsTheSectionButKeepsTheFeedZone) {
+  params::FeedZoneSpec design;
+  const auto fast = simulated_design(design, settings_for(params::Fidelity::fast));
+  EXPECT_NEAR(fast.barrel.length, params::cone_end(design.barrel) + 35e-3, 1e-12);
+  EXPECT_DOUBLE_EQ(fast.barrel.filling_length, design.barrel.filling_length);
+  EXPECT_DOUBLE_EQ(fast.barrel.d_z_max, design.barrel.d_z_max);
+  EXPECT_DOUBLE_EQ(fast.barrel.phi_z, design.barrel.phi_z);
+  EXPECT_LE(params::groove_end(fast.barrel), fast.barrel.length + 1e-12);  // grooves run to the outlet
+  EXPECT_LE(fast.screw.length, fast.barrel.length);
+  EXPECT_LT(fast.hopper.height, design.hopper.height);
+  // The lower funnel keeps its wall slope.
+  const auto slope = [](const params::HopperSpec& h) { return (h.top_width - h.opening_width) / h.height; };
+  EXPECT_NEAR(slope(fast.hopper), slope(design.hopper), 1e-12);
+  const auto paper = simulated_design(design, settings_for(params::Fidelity::paper));
+  EXPECT_DOUBLE_EQ(paper.barrel.length, design.barrel.length);
+  EXPECT_DOUBLE_EQ(paper.hopper.height, design.hopper.height);
+}
+
+TEST(Conveying, FreeAreaIsTheAnnulusLessTheFlights) {
+  params::FeedZoneSpec d;  // D 35, root 25, flight 3.5 of 35 pitch
+  const double annulus = M_PI / 4 * (35e-3 * 35e-3 - 25e-3 * 25e-3);
+  EXPECT_NEAR(free_area(d), annulus * 0.9, 1e-12);
+}
+
+// A throughput.txt of a run: cumulative outflow from a rate per revolution given per sample.
+fs::path series_folder(const std::string& name, const std::vector<double>& g_per_rev, const Request& r) {
+  const fs::path dir = temp_dir(name);
+  std::string text = "time_s out_kg out_particles inside_kg inside_particles\n";
+  const double dt = 60 / r.rpm / r.settings.samples_per_revolution;
+  double out = 0;
+  for (size_t i = 0; i < g_per_rev.size(); ++i) {
+    out += g_per_rev[i] * 1e-3 / r.settings.samples_per_revolution;
+    text += std::to_string(dt * static_cast<double>(i + 1)) + " " + std::to_string(out) + " 0 0.1 4000\n";
+  }
+  write(dir / "throughput.txt", text + "0.9 0.00");  // a half-written last line is ignored
+  return dir;
+}
+
+TEST(Conveying, AnalysisFindsTheSteadyRateAfterTheStartUp) {
+  auto r = smoke_request();
+  r.settings = settings_for(params::Fidelity::fast);
+  std::mt19937 rng(7);
+  std::normal_distribution<double> noise(0, 0.1);
+  std::vector<double> x(8, 0.0);                               // nothing out for two revolutions
+  for (int i = 0; i < 8; ++i) x.push_back(5.0 * (i + 1) / 9);  // ramp
+  for (int i = 0; i < 40; ++i) x.push_back(5.0 + noise(rng));
+  const auto folder = series_folder("steady", x, r);
+  const auto a = analyse(folder, r);
+  ASSERT_EQ(a.status, Status::ok) << a.reason;
+  EXPECT_NEAR(a.m_rev * 1e3, 5.0, 3 * a.m_rev_half_width * 1e3 + 0.01);
+  EXPECT_GT(a.m_rev_half_width, 0);
+  EXPECT_LT(a.m_rev_half_width / a.m_rev, 0.03);
+  EXPECT_GE(a.window_start_rev, 2.0);  // not before the flow began
+  EXPECT_NEAR(a.revolutions, 14.0, 1e-9);
+  EXPECT_NEAR(a.mass_flow, a.m_rev * r.rpm / 60, 1e-12);
+  EXPECT_GE(a.estimate.batches, 3);
+  fs::remove_all(folder);
+}
+
+TEST(Conveying, NoOutflowIsAJamAndARampIsNotSteady) {
+  const auto r = smoke_request();
+  const auto jam = series_folder("jam", std::vector<double>(30, 0.0), r);
+  EXPECT_EQ(analyse(jam, r).status, Status::jammed);
+  std::vector<double> ramp;
+  for (int i = 0; i < 60; ++i) ramp.push_back(0.1 * i);
+  const auto rising = series_folder("ramp", ramp, r);
+  const auto a = analyse(rising, r);
+  EXPECT_EQ(a.status, Status::not_steady);
+  EXPECT_FALSE(a.reason.empty());
+  fs::remove_all(jam);
+  fs::remove_all(rising);
+}
+
+}  // namespace
+}  // namespace designer::conveying
