@@ -37,10 +37,11 @@ constexpr double kFeedSpeed = 0.2;        ///< m/s, particles leave the insertio
 constexpr double kFeedFactor = 10.0;      ///< feed rate over the screw's capacity at eta = 1
 constexpr double kCurvatureDeg = 10;      ///< mesh curvature for contact history (docs/engine.md)
 constexpr double kPrefillFraction = 0.4;  ///< of the centres' space; insert/pack places what fits
-constexpr double kSettleTau = 0.01;       ///< s, drag time constant while the pre-fill settles
+constexpr double kSettleTau = 0.03;       ///< s, drag time constant while the pre-fill settles
 constexpr const char* kSeries = "throughput.txt";
 constexpr const char* kControl = "control.in";
 constexpr const char* kMetrics = "metrics.json";
+constexpr const char* kStopRecord = "stop.txt";  ///< "<samples> <reason>": what the stop rule saw
 
 double revolution_period(double rpm) {
   return 60.0 / rpm;
@@ -58,7 +59,7 @@ Stepping stepping(const Request& r) {
   const double dt_max = s.dt_fraction * materials::contact_time(r.material, 1.0 / s.stiffness_scale);
   const double sample_time = revolution_period(r.rpm) / s.samples_per_revolution;
   Stepping out;
-  // Even, so that the two pre-fill rounds of half a sample each end on a sample boundary
+  // Even, so that the four pre-fill rounds of half a sample each end on a sample boundary
   // (fix print writes on multiples of its period).
   out.chunk_steps = 2 * static_cast<int>(std::ceil(sample_time / dt_max / 2));
   out.dt = sample_time / out.chunk_steps;
@@ -177,16 +178,33 @@ bool should_stop(const fs::path& work_dir, const Request& r, std::string& why) {
   }
   if (revolutions < r.settings.min_revolutions) return false;
   const auto e = steady_part(sample_rates(s, r), r);
-  if (metrics::precise_enough(e, r.settings.ci_target)) {
+  if (metrics::precise_enough(e, r.settings.ci_target) && e.batches >= r.settings.min_batches) {
     why = "precise";
     return true;
   }
   return false;
 }
 
+// The engine stops at its next sample; the record keeps the samples the decision was made
+// on, so that the reported interval is the one that met the target.
 void request_stop(const fs::path& work_dir, const std::string& why) {
+  const size_t samples = read_series(work_dir / kSeries).time.size();
+  core::write_file_atomic(work_dir / kStopRecord, fmt::format("{} {}\n", samples, why));
   core::write_file_atomic(work_dir / kControl,
                           fmt::format("# written by designer: stop ({})\nvariable keep_running equal 0\n", why));
+}
+
+// The series as the stop rule saw it (all of it when the run ended at its limit).
+Series decided_series(const fs::path& folder) {
+  Series s = read_series(folder / kSeries);
+  std::ifstream in(folder / kStopRecord);
+  size_t samples = 0;
+  if (in >> samples && samples > 0 && samples < s.time.size()) {
+    s.time.resize(samples);
+    s.out.resize(samples);
+    s.inside_n.resize(samples);
+  }
+  return s;
 }
 
 std::string iso_time_now() {
@@ -221,6 +239,7 @@ json settings_json(const Settings& s) {
           {"min_revolutions", s.min_revolutions},
           {"max_revolutions", s.max_revolutions},
           {"ci_target", s.ci_target},
+          {"min_batches", s.min_batches},
           {"jam_revolutions", s.jam_revolutions}};
 }
 
@@ -338,17 +357,18 @@ Settings settings_for(Fidelity fidelity) {
       s.min_revolutions = 4;
       s.max_revolutions = 6;
       s.ci_target = 0.5;
+      s.min_batches = 3;
       s.jam_revolutions = 3;
       break;
     case Fidelity::fast:
       // The realistic section: the whole filling zone, the cone and one diameter of
-      // grooved bore under a low hopper; 1/2000 of the calibrated stiffness; stop at ±3 %
+      // grooved bore under a low hopper; 1/4000 of the calibrated stiffness; stop at ±3 %
       // (docs/conveying.md says what each choice does).
       s.section_beyond_cone = 35e-3;
       s.hopper_height = 15e-3;
       s.points_per_circle = 16;
-      s.stiffness_scale = 5e-4;
-      s.dt_fraction = 0.15;
+      s.stiffness_scale = 2.5e-4;
+      s.dt_fraction = 0.2;
       s.min_revolutions = 4;
       s.max_revolutions = 16;
       s.ci_target = 0.03;
@@ -362,6 +382,7 @@ Settings settings_for(Fidelity fidelity) {
       s.min_revolutions = 12;
       s.max_revolutions = 32;
       s.ci_target = 0.02;
+      s.min_batches = 8;
       s.jam_revolutions = 12;
       break;
   }
@@ -399,7 +420,10 @@ params::FeedZoneSpec simulated_design(const params::FeedZoneSpec& design, const 
 double free_area(const params::FeedZoneSpec& d) {
   const double root = params::screw_root_diameter(d);
   const double annulus = std::numbers::pi / 4 * (d.barrel.d * d.barrel.d - root * root);
-  return annulus * std::max(0.0, 1.0 - d.screw.flights * d.screw.flight_width / d.screw.pitch);
+  const auto& g = d.barrel.grooves;
+  const bool grooves_at_outlet = g.count > 0 && params::groove_end(d.barrel) >= d.barrel.length - 1e-9;
+  return annulus * std::max(0.0, 1.0 - d.screw.flights * d.screw.flight_width / d.screw.pitch) +
+         (grooves_at_outlet ? g.count * g.width * g.depth : 0.0);
 }
 
 dem::CaseWriter conveying_case(const Request& r, const fs::path& geometry_dir) {
@@ -452,7 +476,7 @@ dem::CaseWriter conveying_case(const Request& r, const fs::path& geometry_dir) {
            "m, pre-fill: up to the hopper top");
   w.number("prefill_z_open", z_open + r_max, "m");
   w.number("prefill_z_close", z_open + spec.hopper.opening_length - r_max, "m");
-  for (int round = 1; round <= 2; ++round) {
+  for (int round = 1; round <= 4; ++round) {
     w.number(fmt::format("seed_prefill{}", round), dem::seed_prime(100 * r.seed + 71 + round),
              fmt::format("pre-fill placement seed, round {} (prime > 10000)", round));
   }
@@ -475,7 +499,7 @@ dem::CaseWriter conveying_case(const Request& r, const fs::path& geometry_dir) {
 Result analyse(const fs::path& folder, const Request& q) {
   Result r;
   r.folder = folder;
-  const Series s = read_series(folder / kSeries);
+  const Series s = decided_series(folder);
   const double period = revolution_period(q.rpm);
   const auto st = stepping(q);
   r.sample_time = s.time;
@@ -503,10 +527,11 @@ Result analyse(const fs::path& folder, const Request& q) {
   r.mass_flow = r.m_rev / period;
   const auto spec = simulated_design(q.design, q.settings);
   r.eta = r.m_rev / (q.material.bulk_density_estimate * free_area(spec) * spec.screw.pitch);
-  r.ci_target_met = metrics::precise_enough(e, q.settings.ci_target);
+  r.ci_target_met = metrics::precise_enough(e, q.settings.ci_target) && e.batches >= q.settings.min_batches;
   if (!r.ci_target_met) {
-    r.reason = fmt::format("the 95 % interval (±{:.1f} %) is wider than the target ±{:.1f} %",
-                           100 * e.relative_half_width(), 100 * q.settings.ci_target);
+    r.reason = fmt::format("the 95 % interval (±{:.1f} % from {} batches) misses the target ±{:.1f} % from {}",
+                           100 * e.relative_half_width(), e.batches, 100 * q.settings.ci_target,
+                           q.settings.min_batches);
   }
   r.window_start_rev = static_cast<double>(e.start) * per_sample;
   r.window_end_rev = static_cast<double>(r.sample_rate.size()) * per_sample;

@@ -35,6 +35,7 @@ struct Settings {
   double min_revolutions = 4;   ///< never stop before
   double max_revolutions = 32;  ///< stop here at the latest (the paper: 32 = 19.2 s at 100 rpm)
   double ci_target = 0.03;      ///< stop once the 95 % half-width is below this fraction of m_rev
+  int min_batches = 5;          ///< ... from at least this many one-revolution batches
   double jam_revolutions = 10;  ///< nothing out after this many revolutions: jammed
 };
 
@@ -93,8 +94,9 @@ struct Result {
 /// The LIGGGHTS case of a request with its meshes from `geometry_dir` (tested as golden text).
 [[nodiscard]] dem::CaseWriter conveying_case(const Request& request, const std::filesystem::path& geometry_dir);
 
-/// Free channel cross-section of the nominal bore, m²: the annulus between root and bore
-/// less the flights' axial share. eta's denominator.
+/// Free cross-section of the nominal bore, m²: the annulus between root and bore less the
+/// flights' axial share, plus the grooves' cross-section when they reach the section's end
+/// (the outlet). eta's denominator, with the loose bulk density and the lead.
 [[nodiscard]] double free_area(const params::FeedZoneSpec& design);
 
 /// The analysis of a finished or running case folder's throughput.txt (no engine needed).

@@ -107,10 +107,12 @@ TEST(Conveying, FidelityCutsTheSectionButKeepsTheFeedZone) {
   EXPECT_DOUBLE_EQ(paper.hopper.height, design.hopper.height);
 }
 
-TEST(Conveying, FreeAreaIsTheAnnulusLessTheFlights) {
-  params::FeedZoneSpec d;  // D 35, root 25, flight 3.5 of 35 pitch
+TEST(Conveying, FreeAreaIsTheAnnulusLessTheFlightsPlusGroovesAtTheOutlet) {
+  params::FeedZoneSpec d;  // D 35, root 25, flight 3.5 of 35 pitch; grooves end before the outlet
   const double annulus = M_PI / 4 * (35e-3 * 35e-3 - 25e-3 * 25e-3);
   EXPECT_NEAR(free_area(d), annulus * 0.9, 1e-12);
+  const auto fast = simulated_design(d, settings_for(params::Fidelity::fast));  // grooves run to the outlet
+  EXPECT_NEAR(free_area(fast), annulus * 0.9 + 8 * 4e-3 * 3e-3, 1e-12);
 }
 
 // A throughput.txt of a run: cumulative outflow from a rate per revolution given per sample.
