@@ -529,9 +529,9 @@ Result analyse(const fs::path& folder, const Request& q) {
   r.eta = r.m_rev / (q.material.bulk_density_estimate * free_area(spec) * spec.screw.pitch);
   r.ci_target_met = metrics::precise_enough(e, q.settings.ci_target) && e.batches >= q.settings.min_batches;
   if (!r.ci_target_met) {
-    r.reason = fmt::format("the 95 % interval (±{:.1f} % from {} batches) misses the target ±{:.1f} % from {}",
-                           100 * e.relative_half_width(), e.batches, 100 * q.settings.ci_target,
-                           q.settings.min_batches);
+    r.reason =
+        fmt::format("the 95 % interval (±{:.1f} % from {} batches) misses the target ±{:.1f} % from {}",
+                    100 * e.relative_half_width(), e.batches, 100 * q.settings.ci_target, q.settings.min_batches);
   }
   r.window_start_rev = static_cast<double>(e.start) * per_sample;
   r.window_end_rev = static_cast<double>(r.sample_rate.size()) * per_sample;
