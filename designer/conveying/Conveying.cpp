@@ -146,15 +146,22 @@ std::vector<double> sample_rates(const Series& s, const Request& r) {
   return x;
 }
 
-// The first sample with any outflow: the start-up before it (filling the channel) is no
-// candidate for the steady window, and MSER-5 then only has to find the end of the ramp.
-size_t first_flow(const std::vector<double>& x) {
-  const auto it = std::find_if(x.begin(), x.end(), [](double v) { return v > 0; });
+// Where the outflow has come up: the first sample at half the typical rate of the series'
+// second half (a few stray particles before the channel is full do not count). The filling
+// before it is no candidate for the steady window, and MSER-5 then only has to find the
+// end of the ramp.
+size_t flow_start(const std::vector<double>& x) {
+  if (x.empty()) return 0;
+  std::vector<double> late(x.begin() + static_cast<long>(x.size() / 2), x.end());
+  std::nth_element(late.begin(), late.begin() + static_cast<long>(late.size() / 2), late.end());
+  const double typical = late[late.size() / 2];
+  if (typical <= 0) return x.size();
+  const auto it = std::find_if(x.begin(), x.end(), [&](double v) { return v >= 0.5 * typical; });
   return static_cast<size_t>(it - x.begin());
 }
 
 metrics::SteadyEstimate steady_part(const std::vector<double>& x, const Request& r) {
-  const size_t from = first_flow(x);
+  const size_t from = flow_start(x);
   if (from >= x.size()) {
     metrics::SteadyEstimate e;
     e.reason = "no flow";

@@ -58,6 +58,20 @@ status=$?
   grep -q "^m_rev  *$(printf '%.3f' "$m_rev")" "$work/again.txt" &&
   pass "a repeated command re-uses the run and prints the same m_rev" || { fail "re-use (exit $status)"; cat "$work/again.txt"; }
 
+# --- Ctrl-C: the engine stops, exit 130, nothing finished is claimed ----------------------
+"$designer" "${args[@]}" --seed 2 > "$work/int.txt" 2>&1 &
+pid=$!
+sleep 6
+kill -INT $pid
+wait $pid
+status=$?
+sleep 1
+engines_here() { for p in $(pgrep -f liggghts-designer); do readlink "/proc/$p/cwd"; done | grep -c "^$out" ; }
+[[ $status -eq 130 && $(engines_here) -eq 0 ]] && [[ $(ls "$out"/runs/*/metrics.json | wc -l) -eq 1 ]] &&
+  grep -q '"interrupted"' "$out"/runs/*.failed/STATUS.json &&
+  pass "Ctrl-C stops the engine, exits 130 and leaves only the finished evaluation" ||
+  { fail "Ctrl-C (exit $status)"; cat "$work/int.txt"; }
+
 # --- bad input: exit 2, parameter named, nothing written ---------------------------------
 "$designer" simulate --material pe-hd-virgin --rpm 1000 --fidelity quick --out "$work/bad" > "$work/bad.txt" 2>&1
 [[ $? -eq 2 ]] && grep -q -- "--rpm = 1000: must be in 10..300 1/min" "$work/bad.txt" &&

@@ -154,8 +154,8 @@ TEST(Conveying, NoOutflowIsAJamAndARampIsNotSteady) {
   const auto r = smoke_request();
   const auto jam = series_folder("jam", std::vector<double>(30, 0.0), r);
   EXPECT_EQ(analyse(jam, r).status, Status::jammed);
-  std::vector<double> ramp;
-  for (int i = 0; i < 60; ++i) ramp.push_back(0.1 * i);
+  std::vector<double> ramp;  // still rising after 25 revolutions
+  for (int i = 0; i < 100; ++i) ramp.push_back(0.1 * i);
   const auto rising = series_folder("ramp", ramp, r);
   const auto a = analyse(rising, r);
   EXPECT_EQ(a.status, Status::not_steady);
