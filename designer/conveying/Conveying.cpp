@@ -598,6 +598,8 @@ Result simulate(const Request& q, const Context& c) {
   r.reused = ran.reused;
   r.engine_wall_s = ran.wall_s;
   r.total_wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  // A finished run analysed again (its metrics were removed): the engine's time still counts.
+  if (ran.reused) r.total_wall_s += ran.wall_s;
   if (ran.reused && fs::exists(ran.folder / kMetrics)) {
     // Finished and recorded before: the record (with the walls of the run that made it) stands.
     const json old = json::parse(core::read_text_file(ran.folder / kMetrics, "metrics"));
