@@ -47,7 +47,7 @@ Runner add_simulate_command(CLI::App& app) {
   command->add_option("--seed", args->seed, "replicate number: every random seed derives from it (default 1)");
   command->add_option("--ranks", args->ranks, "MPI ranks (default 1)");
   command->add_option("--timeout", args->timeout_s,
-                      "wall-clock limit of the run, s (default 600 smoke, 3 h fast, 14 days paper)");
+                      "wall-clock limit of the run, s (default 30 min smoke, 3 h fast, 14 days paper)");
   command->add_option("--out", args->out, "results folder (default results/<study name>)");
   command->add_option("--library", args->library, "material folder (default: $DESIGNER_MATERIALS or materials/)");
 
@@ -95,7 +95,7 @@ Runner add_simulate_command(CLI::App& app) {
     context.run.ranks = args->ranks;
     // Default limits: far beyond a normal run of the preset (the preset's revolution limit
     // ends it), so that only a hung engine meets them.
-    const double default_timeout = *fidelity == params::Fidelity::smoke  ? 600.0
+    const double default_timeout = *fidelity == params::Fidelity::smoke  ? 1800.0
                                    : *fidelity == params::Fidelity::fast ? 3 * 3600.0
                                                                          : 14 * 86400.0;
     context.run.timeout_s = args->timeout_s > 0 ? args->timeout_s : default_timeout;
