@@ -15,8 +15,8 @@ designer=$build/bin/designer
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
 
-printf "%-14s %5s %8s %8s %9s %10s %13s %9s  %s\n" material ranks wall_s engine_s outside revs particles \
-  particle-steps/s "" "m_rev g/rev"
+printf "%-14s %5s %8s %8s %9s %9s %10s %13s  %s\n" material ranks wall_s engine_s outside revs particles \
+  particle-steps/s "m_rev g/rev"
 for ranks in $ranks_list; do
   out=$work/r$ranks
   "$designer" simulate --study sweeps/default.toml --material "$material" --fidelity "$fidelity" --ranks "$ranks" \
@@ -30,6 +30,6 @@ outside = (m["total_wall_s"] - m["engine_wall_s"]) / m["total_wall_s"]
 rate = m["particle_steps"] / m["engine_wall_s"]
 value = f'{m["m_rev_g"]:.3f} ± {m["m_rev_ci95_g"]:.3f}' if m["status"] == "ok" else m["status"] + ": " + m["reason"]
 print(f'{sys.argv[2]:<14} {sys.argv[3]:>5} {m["total_wall_s"]:8.1f} {m["engine_wall_s"]:8.1f} {100*outside:8.2f}% '
-      f'{m["revolutions"]:9.2f} {m["particles_in_domain"]:10.0f} {rate:13.3g}           {value}')
+      f'{m["revolutions"]:9.2f} {m["particles_in_domain"]:10.0f} {rate:13.3g}  {value}')
 PY
 done
