@@ -47,6 +47,16 @@ double revolution_period(double rpm) {
   return 60.0 / rpm;
 }
 
+// LIGGGHTS seeds of one replicate (primes > 10000, all derived from --seed; the material
+// block derives its template and distribution seeds the same way).
+constexpr int kPrefillRounds = 4;
+int insertion_seed(int seed) {
+  return dem::seed_prime(100 * seed + 71);
+}
+int prefill_seed(int seed, int round) {
+  return dem::seed_prime(100 * seed + 71 + round);
+}
+
 // Time step: the fraction of the contact time of the stiffest spring at the scaled
 // stiffness, rounded down so that a whole number of steps makes one sample.
 struct Stepping {
@@ -467,7 +477,7 @@ dem::CaseWriter conveying_case(const Request& r, const fs::path& geometry_dir) {
                        format_number(r.material.bulk_density_estimate)));
   w.number("feed_speed", kFeedSpeed, "m/s, speed of the particles leaving the insertion face");
   w.number("extrude_length", extrude_length, "m, height of the insertion volume above the face");
-  w.number("seed_insert", dem::seed_prime(100 * r.seed + 71), "insertion seed (prime > 10000)");
+  w.number("seed_insert", insertion_seed(r.seed), "insertion seed (prime > 10000)");
   w.number("prefill_fraction", kPrefillFraction, "volume fraction of the random pre-fill (insert/pack)");
   w.number("prefill_r_bore", spec.barrel.d / 2 - r_max, "m, pre-fill: inside the nominal bore");
   w.number("prefill_r_fill", spec.barrel.d_z_max / 2 - r_max, "m, pre-fill: inside the filling zone");
@@ -483,8 +493,8 @@ dem::CaseWriter conveying_case(const Request& r, const fs::path& geometry_dir) {
            "m, pre-fill: up to the hopper top");
   w.number("prefill_z_open", z_open + r_max, "m");
   w.number("prefill_z_close", z_open + spec.hopper.opening_length - r_max, "m");
-  for (int round = 1; round <= 4; ++round) {
-    w.number(fmt::format("seed_prefill{}", round), dem::seed_prime(100 * r.seed + 71 + round),
+  for (int round = 1; round <= kPrefillRounds; ++round) {
+    w.number(fmt::format("seed_prefill{}", round), prefill_seed(r.seed, round),
              fmt::format("pre-fill placement seed, round {} (prime > 10000)", round));
   }
   w.number("drag_gamma", materials::mean_particle_mass(r.material) / kSettleTau,
@@ -609,27 +619,27 @@ Result simulate(const Request& q, const Context& c) {
   }
 
   const auto engine = dem::probe_engine(c.run.engine);
-  json provenance = {
-      {"command", c.command_line},
-      {"created", iso_time_now()},
-      {"engine", {{"path", c.run.engine.string()}, {"version", engine.version}}},
-      {"ranks", c.run.ranks},
-      {"fidelity", settings_json(q.settings)},
-      {"material",
-       {{"name", q.material.name},
-        {"file", q.material.file.string()},
-        {"hash", core::content_hash(materials::dump_material(q.material))}}},
-      {"shape", std::string(materials::shape_name(q.shape))},
-      {"rpm", q.rpm},
-      {"seed", q.seed},
-      {"seeds",
-       {{"insertion", dem::seed_prime(100 * q.seed + 71)}, {"distribution", dem::seed_prime(100 * q.seed + 50)}}},
-      {"hashes",
-       {{"case", hash},
-        {"section", core::content_hash(spec_text(spec))},
-        {"design", core::content_hash(spec_text(q.design))}}},
-      {"geometry", geometry_dir.string()},
-      {"simulated_section", spec_text(spec)}};
+  json seeds = {{"insertion", insertion_seed(q.seed)}, {"distribution", dem::seed_prime(100 * q.seed + 50)}};
+  for (int round = 1; round <= kPrefillRounds; ++round) seeds["prefill"].push_back(prefill_seed(q.seed, round));
+  json provenance = {{"command", c.command_line},
+                     {"created", iso_time_now()},
+                     {"engine", {{"path", c.run.engine.string()}, {"version", engine.version}}},
+                     {"ranks", c.run.ranks},
+                     {"fidelity", settings_json(q.settings)},
+                     {"material",
+                      {{"name", q.material.name},
+                       {"file", q.material.file.string()},
+                       {"hash", core::content_hash(materials::dump_material(q.material))}}},
+                     {"shape", std::string(materials::shape_name(q.shape))},
+                     {"rpm", q.rpm},
+                     {"seed", q.seed},
+                     {"seeds", seeds},
+                     {"hashes",
+                      {{"case", hash},
+                       {"section", core::content_hash(spec_text(spec))},
+                       {"design", core::content_hash(spec_text(q.design))}}},
+                     {"geometry", geometry_dir.string()},
+                     {"simulated_section", spec_text(spec)}};
   core::write_file_atomic(r.folder / "throughput.csv", series_csv(r, q.rpm));
   core::write_file_atomic(r.folder / "throughput.svg", series_svg(r, q));
   core::write_file_atomic(r.folder / "provenance.json", provenance.dump(2) + "\n");
