@@ -83,6 +83,11 @@ Runner add_simulate_command(CLI::App& app) {
     if (args->timeout_s < 0) {
       issues.push_back({"--timeout", fmt::format("= {}: must be > 0 s", core::format_number(args->timeout_s))});
     }
+    if (issues.empty()) {
+      // The design's own ranges (the study's base design is what simulate runs).
+      const auto design_issues = params::validate_study(study);
+      issues.insert(issues.end(), design_issues.begin(), design_issues.end());
+    }
     if (!issues.empty()) throw core::InputError(std::move(issues));
     request.material = materials::find_material(
         args->library.empty() ? materials::default_library() : fs::path(args->library), args->material);

@@ -78,6 +78,9 @@ engines_here() { for p in $(pgrep -f liggghts-designer); do readlink "/proc/$p/c
   grep -q -- "--fidelity = quick: unknown fidelity (allowed: smoke, fast, paper)" "$work/bad.txt" && [[ ! -e "$work/bad" ]] &&
   pass "bad --rpm and --fidelity exit 2, named with their allowed values, nothing written" ||
   { fail "bad input"; cat "$work/bad.txt"; }
+"$designer" simulate --material pe-hd-virgin --phi 95 --out "$work/bad" > "$work/bad3.txt" 2>&1
+[[ $? -eq 2 ]] && grep -q "phi_z_deg" "$work/bad3.txt" && grep -q "95" "$work/bad3.txt" && [[ ! -e "$work/bad" ]] &&
+  pass "a design out of range (--phi 95) exits 2 and names the parameter" || { fail "design range"; cat "$work/bad3.txt"; }
 "$designer" simulate --material pe-hd-nothing --out "$work/bad" > "$work/bad2.txt" 2>&1
 [[ $? -eq 2 ]] && grep -q "pe-hd-nothing" "$work/bad2.txt" && [[ ! -e "$work/bad" ]] &&
   pass "an unknown material exits 2 and names it" || { fail "unknown material"; cat "$work/bad2.txt"; }
