@@ -44,10 +44,8 @@ void add_common(CLI::App* command, CalibrateArgs& a) {
 calibrate::Context make_context(const CalibrateArgs& a, std::vector<core::Issue>& issues) {
   calibrate::Context c;
   c.out = a.out;
-  if (a.shape == "sphere") {
-    c.shape = materials::Shape::sphere;
-  } else if (a.shape == "superquadric") {
-    c.shape = materials::Shape::superquadric;
+  if (const auto shape = materials::parse_shape(a.shape)) {
+    c.shape = *shape;
   } else {
     issues.push_back({"--shape", fmt::format("= {}: unknown shape (allowed: sphere, superquadric)", a.shape)});
   }

@@ -56,10 +56,8 @@ Runner add_simulate_command(CLI::App& app) {
     const auto study = args->study.load(issues);
     conveying::Request request;
     request.design = study.geometry;
-    if (args->shape == "sphere") {
-      request.shape = materials::Shape::sphere;
-    } else if (args->shape == "superquadric") {
-      request.shape = materials::Shape::superquadric;
+    if (const auto shape = materials::parse_shape(args->shape)) {
+      request.shape = *shape;
     } else {
       issues.push_back({"--shape", fmt::format("= {}: unknown shape (allowed: sphere, superquadric)", args->shape)});
     }

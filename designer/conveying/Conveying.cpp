@@ -521,6 +521,7 @@ Result analyse(const fs::path& folder, const Request& q) {
   const auto st = stepping(q);
   r.sample_time = s.time;
   r.sample_out = s.out;
+  r.sample_particles = s.inside_n;
   r.sample_rate = sample_rates(s, q);
   r.simulated_time = s.time.empty() ? 0 : s.time.back();
   r.revolutions = r.simulated_time / period;
@@ -570,7 +571,6 @@ Result simulate(const Request& q, const Context& c) {
   dem::RunOptions run = c.run;
   bool stop_requested = false;
   double last_report = -1e9;
-  const auto begun = std::chrono::steady_clock::now();
   run.watch = [&](const fs::path& work_dir) {
     std::string why;
     if (!stop_requested && should_stop(work_dir, q, why)) {
@@ -578,7 +578,7 @@ Result simulate(const Request& q, const Context& c) {
       stop_requested = true;
       if (c.say) c.say(fmt::format("stopping: {}", why == "precise" ? "the interval is tight enough" : why));
     }
-    const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - begun).count();
+    const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     if (c.say && elapsed - last_report >= 15) {
       last_report = elapsed;
       const Result now = analyse(work_dir, q);
@@ -586,7 +586,7 @@ Result simulate(const Request& q, const Context& c) {
       if (now.status == Status::ok) {
         estimate = fmt::format("m_rev {:.3f} ± {:.3f} g/rev", now.m_rev * 1e3, now.m_rev_half_width * 1e3);
       }
-      const double particles = now.sample_time.empty() ? 0 : read_series(work_dir / kSeries).inside_n.back();
+      const double particles = now.sample_particles.empty() ? 0 : now.sample_particles.back();
       c.say(fmt::format("  {:5.0f} s: {:.2f} of at most {} revolutions, {:.0f} particles, {:.1f} g out, {}", elapsed,
                         now.revolutions, format_number(q.settings.max_revolutions), particles,
                         now.sample_out.empty() ? 0.0 : now.sample_out.back() * 1e3, estimate));

@@ -83,6 +83,7 @@ struct Result {
   bool reused = false;        ///< the run had finished before
   metrics::SteadyEstimate estimate;
   std::vector<double> sample_time, sample_out, sample_rate;  ///< series (s, kg, kg/rev per sample)
+  std::vector<double> sample_particles;                      ///< particles in the domain per sample
   std::filesystem::path folder;                              ///< the run folder
 };
 

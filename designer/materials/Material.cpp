@@ -143,6 +143,13 @@ std::string_view shape_name(Shape shape) {
   return shape == Shape::sphere ? "sphere" : "superquadric";
 }
 
+std::optional<Shape> parse_shape(std::string_view name) {
+  for (const Shape shape : {Shape::sphere, Shape::superquadric}) {
+    if (name == shape_name(shape)) return shape;
+  }
+  return std::nullopt;
+}
+
 double ContactLaw::k_max() const {
   return std::max({k11, k12(), k21(), k22()});
 }

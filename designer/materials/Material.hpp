@@ -6,6 +6,7 @@
 #include <array>
 #include <filesystem>
 #include <map>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -15,6 +16,8 @@ namespace designer::materials {
 enum class Shape { sphere, superquadric };
 
 [[nodiscard]] std::string_view shape_name(Shape shape);
+/// "sphere" or "superquadric" (the names shape_name gives); nullopt for anything else.
+[[nodiscard]] std::optional<Shape> parse_shape(std::string_view name);
 
 struct SolidProperties {
   double density = 0;         ///< kg/m³ of the solid polymer
