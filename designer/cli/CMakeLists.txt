@@ -1,8 +1,8 @@
 add_executable(designer main.cpp ExportCommand.cpp BenchCommand.cpp ParamsCommand.cpp DoctorCommand.cpp StudyOptions.cpp
-                        MaterialsCommand.cpp CalibrateCommand.cpp SimulateCommand.cpp)
+                        MaterialsCommand.cpp CalibrateCommand.cpp SimulateCommand.cpp SweepCommand.cpp)
 target_link_libraries(designer PRIVATE designer::core designer::params designer::geometry designer::mesh
                                        designer::report designer::dem designer::materials
-                                       designer::calibrate designer::conveying CLI11::CLI11)
+                                       designer::calibrate designer::conveying designer::jobs designer::study CLI11::CLI11)
 designer_warnings(designer)
 # The engine is built first: designer doctor and the simulations need it.
 add_dependencies(designer liggghts_engine)

@@ -17,6 +17,9 @@ Runner add_doctor_command(CLI::App& app);
 Runner add_materials_command(CLI::App& app);
 Runner add_calibrate_command(CLI::App& app);
 Runner add_simulate_command(CLI::App& app);
+Runner add_sweep_command(CLI::App& app);
+Runner add_status_command(CLI::App& app);
+Runner add_report_command(CLI::App& app);
 
 /// The command line designer was started with (for provenance records).
 [[nodiscard]] const std::string& command_line();

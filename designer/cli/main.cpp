@@ -38,6 +38,9 @@ int main(int argc, char** argv) {
   add(designer::cli::add_materials_command);
   add(designer::cli::add_calibrate_command);
   add(designer::cli::add_simulate_command);
+  add(designer::cli::add_sweep_command);
+  add(designer::cli::add_status_command);
+  add(designer::cli::add_report_command);
 
   try {
     app.parse(argc, argv);

@@ -560,6 +560,13 @@ Result analyse(const fs::path& folder, const Request& q) {
   return r;
 }
 
+Location locate(const Request& q, const Context& c) {
+  Location where;
+  where.geometry = meshes_for(simulated_design(q.design, q.settings), c);
+  where.run_folder = c.out / "runs" / core::content_hash(conveying_case(q, where.geometry).fingerprint());
+  return where;
+}
+
 Result simulate(const Request& q, const Context& c) {
   const auto start = std::chrono::steady_clock::now();
   const auto spec = simulated_design(q.design, q.settings);

@@ -87,6 +87,15 @@ struct Result {
   std::filesystem::path folder;                              ///< the run folder
 };
 
+/// Where an evaluation's results live: its section's meshes (built here if missing) and its
+/// run folder, named by the hash of the case. A sweep plans with this and later finds the
+/// result that `designer simulate` (local or on a cluster node) wrote there.
+struct Location {
+  std::filesystem::path geometry;    ///< <out>/geometry/<section hash>/
+  std::filesystem::path run_folder;  ///< <out>/runs/<case hash>/
+};
+[[nodiscard]] Location locate(const Request& request, const Context& context);
+
 /// Runs (or re-uses) one evaluation and writes into its run folder: throughput.csv,
 /// throughput.svg, metrics.json, provenance.json (each written atomically). Throws
 /// core::Interrupted on Ctrl-C and core::DesignError when the geometry cannot be built.

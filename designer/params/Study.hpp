@@ -20,6 +20,9 @@ struct SweepAxis {
 struct Study {
   std::string name = "default";  ///< names the results folder; [a-z0-9_-]
   std::string description;
+  /// Every design point is evaluated for each of these (material names of the library):
+  /// by default virgin and regrind of one polymer, whose ratio is R.
+  std::vector<std::string> materials = {"pe-hd-virgin", "pe-hd-regrind"};
   FeedZoneSpec geometry;                      ///< the base design
   std::vector<SweepAxis> sweep;               ///< full grid over all axes; empty = the base design only
   std::map<std::string, std::string> origin;  ///< key -> "file:line" it was read from

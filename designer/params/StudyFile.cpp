@@ -1,6 +1,7 @@
 #include <fmt/format.h>
 
 #include <toml++/toml.h>
+#include <algorithm>
 #include <cmath>
 #include <regex>
 
@@ -69,8 +70,28 @@ class Loader {
       } else if (key.str() == "description") {
         if (!value.is_string()) issue(value, full, "wrong type: expected a string");
         study_.description = value.value_or(std::string());
+      } else if (key.str() == "materials") {
+        const auto* array = value.as_array();
+        if (array == nullptr || array->empty()) {
+          issue(value, full,
+                "wrong type: expected a list of material names, e.g. [\"pe-hd-virgin\", \"pe-hd-regrind\"]");
+          continue;
+        }
+        study_.materials.clear();
+        for (const auto& element : *array) {
+          const auto material = element.value<std::string>();
+          if (!material || !std::regex_match(*material, std::regex("[a-z0-9][a-z0-9_-]{0,63}"))) {
+            issue(element, full, "each entry must be a material name of a-z, 0-9, _ and - (see designer materials)");
+            continue;
+          }
+          if (std::find(study_.materials.begin(), study_.materials.end(), *material) != study_.materials.end()) {
+            issue(element, full, fmt::format("= \"{}\": listed twice", *material));
+            continue;
+          }
+          study_.materials.push_back(*material);
+        }
       } else {
-        issue(value, full, "unknown key (known: name, description)");
+        issue(value, full, "unknown key (known: name, description, materials)");
       }
     }
   }
@@ -274,6 +295,9 @@ std::string dump_study(const Study& study) {
   std::string out = "# designer study, canonical form: every parameter with its value.\n";
   out += fmt::format("\n[study]\nname = {}\n", toml_quote(study.name));
   if (!study.description.empty()) out += fmt::format("description = {}\n", toml_quote(study.description));
+  std::string materials;
+  for (const auto& material : study.materials) materials += (materials.empty() ? "" : ", ") + toml_quote(material);
+  out += fmt::format("materials = [{}]\n", materials);
   std::string section;
   for (const auto& info : geometry_parameters()) {
     const auto dot = info.key.rfind('.');

@@ -27,6 +27,23 @@ std::vector<double> nice_ticks(double lo, double hi, int count) {
   return ticks;
 }
 
+namespace {
+
+// A tick's text with the decimals its spacing needs: 1.4, not 1.4000000000000004.
+std::string tick_label(double value, const std::vector<double>& ticks) {
+  const double step = ticks.size() > 1 ? std::abs(ticks[1] - ticks[0]) : 1;
+  int decimals = 0;
+  while (decimals < 9 && std::abs(step * std::pow(10.0, decimals) - std::round(step * std::pow(10.0, decimals))) >
+                             1e-6 * step * std::pow(10.0, decimals)) {
+    ++decimals;
+  }
+  // No "-0.0" for a tick at zero reached by accumulated steps.
+  if (std::abs(value) < 1e-9 * step) value = 0;
+  return fmt::format("{:.{}f}", value, decimals);
+}
+
+}  // namespace
+
 std::string line_plot(const PlotSpec& spec) {
   const double left = 80, right = 24, top = 40, bottom = 56;
   const double w = spec.width - left - right, h = spec.height - top - bottom;
@@ -34,14 +51,15 @@ std::string line_plot(const PlotSpec& spec) {
   for (const auto& s : spec.series) {
     for (size_t i = 0; i < s.x.size() && i < s.y.size(); ++i) {
       if (!std::isfinite(s.x[i]) || !std::isfinite(s.y[i])) continue;
+      const double e = i < s.y_err.size() && std::isfinite(s.y_err[i]) ? std::abs(s.y_err[i]) : 0;
       x_lo = std::min(x_lo, s.x[i]);
       x_hi = std::max(x_hi, s.x[i]);
-      y_lo = std::min(y_lo, s.y[i]);
-      y_hi = std::max(y_hi, s.y[i]);
+      y_lo = std::min(y_lo, s.y[i] - e);
+      y_hi = std::max(y_hi, s.y[i] + e);
     }
   }
   if (!std::isfinite(x_lo)) x_lo = 0, x_hi = 1, y_lo = 0, y_hi = 1;
-  if (y_lo > 0 && y_lo < 0.5 * y_hi) y_lo = 0;  // start at zero when that costs little
+  if (spec.zero_based && y_lo > 0 && y_lo < 0.5 * y_hi) y_lo = 0;  // start at zero when that costs little
   const auto xt = nice_ticks(x_lo, x_hi), yt = nice_ticks(y_lo, y_hi);
   x_lo = std::min(x_lo, xt.front()), x_hi = std::max(x_hi, xt.back());
   y_lo = std::min(y_lo, yt.front()), y_hi = std::max(y_hi, yt.back());
@@ -55,11 +73,11 @@ std::string line_plot(const PlotSpec& spec) {
   const std::string label = "font:12px sans-serif;fill:#333";
   for (double t : xt) {
     svg.line(px(t), top, px(t), top + h, grid);
-    svg.text(px(t), top + h + 16, core::format_number(t), label, "middle");
+    svg.text(px(t), top + h + 16, tick_label(t, xt), label, "middle");
   }
   for (double t : yt) {
     svg.line(left, py(t), left + w, py(t), grid);
-    svg.text(left - 6, py(t) + 4, core::format_number(t), label, "end");
+    svg.text(left - 6, py(t) + 4, tick_label(t, yt), label, "end");
   }
   svg.rect(left, top, w, h, "fill:none;" + axis);
   svg.text(left + w / 2, spec.height - 14, spec.x_label, "font:13px sans-serif;fill:#111", "middle");
@@ -74,6 +92,14 @@ std::string line_plot(const PlotSpec& spec) {
     for (size_t i = 0; i < s.x.size() && i < s.y.size(); ++i) {
       if (!std::isfinite(s.x[i]) || !std::isfinite(s.y[i])) continue;
       points.emplace_back(px(s.x[i]), py(s.y[i]));
+    }
+    for (size_t i = 0; i < s.x.size() && i < s.y.size() && i < s.y_err.size(); ++i) {
+      if (!std::isfinite(s.x[i]) || !std::isfinite(s.y[i]) || !std::isfinite(s.y_err[i])) continue;
+      const double x = px(s.x[i]), y1 = py(s.y[i] - s.y_err[i]), y2 = py(s.y[i] + s.y_err[i]);
+      const std::string bar = fmt::format("stroke:{};stroke-width:1.2", s.color);
+      svg.line(x, y1, x, y2, bar);
+      svg.line(x - 4, y1, x + 4, y1, bar);
+      svg.line(x - 4, y2, x + 4, y2, bar);
     }
     if (s.markers) {
       for (const auto& [x, y] : points) svg.rect(x - 3, y - 3, 6, 6, fmt::format("fill:{}", s.color));
@@ -90,6 +116,53 @@ std::string line_plot(const PlotSpec& spec) {
     svg.text(lx + 30, legend_y, s.label, label);
     legend_y += 18;
   }
+  return svg.str();
+}
+
+std::string heat_map(const HeatMapSpec& spec) {
+  const double left = 80, right = 24, top = 40, bottom = 56;
+  const double w = spec.width - left - right, h = spec.height - top - bottom;
+  const size_t nx = spec.x.size(), ny = spec.y.size();
+  double lo = INFINITY, hi = -INFINITY;
+  for (const auto& row : spec.value) {
+    for (double v : row) {
+      if (std::isfinite(v)) lo = std::min(lo, v), hi = std::max(hi, v);
+    }
+  }
+  if (!(hi > lo)) hi = lo + 1;
+  Svg svg(spec.width, spec.height);
+  svg.rect(0, 0, spec.width, spec.height, "fill:white");
+  svg.text(left, 24, spec.title, "font:bold 14px sans-serif;fill:#111");
+  const double cw = nx ? w / double(nx) : w, ch = ny ? h / double(ny) : h;
+  for (size_t iy = 0; iy < ny; ++iy) {
+    for (size_t ix = 0; ix < nx; ++ix) {
+      const double v = iy < spec.value.size() && ix < spec.value[iy].size() ? spec.value[iy][ix] : NAN;
+      const double x = left + double(ix) * cw, y = top + h - double(iy + 1) * ch;
+      std::string fill = "#cccccc", ink = "#333";
+      if (std::isfinite(v)) {
+        // White (small) to dark blue (large): |R - 1| near 0 is where a design is good.
+        const double t = (v - lo) / (hi - lo);
+        const int r = static_cast<int>(255 - t * (255 - 8)), g = static_cast<int>(255 - t * (255 - 48)),
+                  b = static_cast<int>(255 - t * (255 - 107));
+        fill = fmt::format("#{:02x}{:02x}{:02x}", r, g, b);
+        ink = t > 0.55 ? "#fff" : "#111";
+      }
+      svg.rect(x, y, cw, ch, fmt::format("fill:{};stroke:#fff;stroke-width:1", fill));
+      svg.text(x + cw / 2, y + ch / 2 + 4, std::isfinite(v) ? fmt::format("{:.3f}", v) : "no value",
+               fmt::format("font:12px sans-serif;fill:{}", ink), "middle");
+    }
+  }
+  for (size_t ix = 0; ix < nx; ++ix) {
+    svg.text(left + (double(ix) + 0.5) * cw, top + h + 16, core::format_number(spec.x[ix]),
+             "font:12px sans-serif;fill:#333", "middle");
+  }
+  for (size_t iy = 0; iy < ny; ++iy) {
+    svg.text(left - 6, top + h - (double(iy) + 0.5) * ch + 4, core::format_number(spec.y[iy]),
+             "font:12px sans-serif;fill:#333", "end");
+  }
+  svg.text(left + w / 2, spec.height - 14, spec.x_label, "font:13px sans-serif;fill:#111", "middle");
+  svg.text(18, top + h / 2, spec.y_label, "font:13px sans-serif;fill:#111", "middle", -90);
+  svg.text(left + w, 24, spec.value_label, "font:12px sans-serif;fill:#333", "end");
   return svg.str();
 }
 

@@ -1,0 +1,3 @@
+designer_module(jobs
+  SOURCES LocalBackend.cpp SlurmBackend.cpp
+  PUBLIC_DEPS designer::core)

@@ -1,0 +1,223 @@
+// SLURM: one batch job per evaluation. The batch script runs the evaluation's command and
+// then writes its exit code to <id>.exit; the job id is kept in <id>.jobid. Both are plain
+// files in the results tree, so a sweep that is restarted (or runs on another login node)
+// finds its jobs again: a job still queued or running is adopted, not submitted twice.
+
+#include <fmt/format.h>
+#include <pwd.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <map>
+#include <set>
+#include <sstream>
+#include <stdexcept>
+
+#include "designer/core/Text.hpp"
+#include "designer/jobs/Jobs.hpp"
+
+namespace designer::jobs {
+namespace {
+
+namespace fs = std::filesystem;
+using Clock = std::chrono::steady_clock;
+
+std::string shell_quote(const std::string& word) {
+  std::string out = "'";
+  for (char c : word) {
+    if (c == '\'') {
+      out += "'\\''";
+    } else {
+      out += c;
+    }
+  }
+  return out + "'";
+}
+
+struct CommandOutput {
+  int code = -1;
+  std::string text;
+};
+
+// Runs a scheduler command and returns its standard output (stderr joins it for messages).
+CommandOutput run(const std::string& command) {
+  CommandOutput out;
+  FILE* pipe = ::popen((command + " 2>&1").c_str(), "r");
+  if (pipe == nullptr) return out;
+  char buffer[4096];
+  size_t n = 0;
+  while ((n = std::fread(buffer, 1, sizeof buffer, pipe)) > 0) out.text.append(buffer, n);
+  const int status = ::pclose(pipe);
+  out.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return out;
+}
+
+std::string read_or_empty(const fs::path& path) {
+  std::ifstream in(path);
+  std::stringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
+
+std::string trim(std::string text) {
+  while (!text.empty() && std::isspace(static_cast<unsigned char>(text.back()))) text.pop_back();
+  while (!text.empty() && std::isspace(static_cast<unsigned char>(text.front()))) text.erase(0, 1);
+  return text;
+}
+
+std::string user_name() {
+  const passwd* entry = ::getpwuid(::getuid());
+  return entry != nullptr ? entry->pw_name : "root";
+}
+
+class SlurmBackend final : public Backend {
+ public:
+  explicit SlurmBackend(SlurmOptions options) : options_(std::move(options)) {
+    fs::create_directories(options_.state_dir);
+    if (run("sbatch --version").code != 0) {
+      throw std::runtime_error(
+          "--backend slurm: sbatch not found or not working (is SLURM installed and SLURM_CONF set?)");
+    }
+  }
+
+  std::string name() const override { return "slurm"; }
+
+  bool can_start(const Job&) const override { return static_cast<int>(jobs_.size()) < options_.max_jobs; }
+
+  void start(const Job& job) override {
+    const fs::path id_file = file(job.id, "jobid");
+    if (fs::exists(id_file)) {
+      const std::string old = trim(read_or_empty(id_file));
+      if (!old.empty() && active().count(old) != 0) {
+        jobs_[job.id] = {old, 0};
+        return;
+      }
+    }
+    fs::remove(file(job.id, "exit"));
+    fs::create_directories(job.log.parent_path());
+    std::string script = "#!/bin/bash\n";
+    script += fmt::format("#SBATCH --job-name={}\n", job.name);
+    script += fmt::format("#SBATCH --output={}\n", job.log.string());
+    script += fmt::format("#SBATCH --ntasks={}\n", job.cores);
+    script += fmt::format("#SBATCH --time={}\n", std::max(1, static_cast<int>(std::ceil(job.time_limit_s / 60))));
+    if (!options_.partition.empty()) script += fmt::format("#SBATCH --partition={}\n", options_.partition);
+    for (const auto& option : options_.extra) script += fmt::format("#SBATCH {}\n", option);
+    script += fmt::format("cd {}\n", shell_quote(fs::current_path().string()));
+    std::string command;
+    for (const auto& word : job.argv) {
+      if (!command.empty()) command += ' ';
+      command += shell_quote(word);
+    }
+    script += command + "\n";
+    const std::string exit_file = file(job.id, "exit").string();
+    script +=
+        fmt::format("code=$?\necho $code > {0}.partial && mv {0}.partial {0}\nexit $code\n", shell_quote(exit_file));
+    const fs::path script_file = file(job.id, "sh");
+    core::write_file_atomic(script_file, script);
+
+    const auto submitted = run("sbatch --parsable " + shell_quote(script_file.string()));
+    const std::string id = trim(submitted.text.substr(0, submitted.text.find(';')));
+    if (submitted.code != 0 || id.empty() || id.find_first_not_of("0123456789_") != std::string::npos) {
+      throw std::runtime_error(fmt::format("sbatch failed for {}: {}", job.name, trim(submitted.text)));
+    }
+    core::write_file_atomic(id_file, id + "\n");
+    jobs_[job.id] = {id, 0};
+  }
+
+  std::vector<Finished> poll() override {
+    std::vector<Finished> done;
+    // The queue is asked at most every few seconds: a real cluster's controller is shared.
+    const bool ask = Clock::now() - last_query_ > std::chrono::seconds(3);
+    std::set<std::string> queued;
+    if (ask) {
+      queued = active();
+      last_query_ = Clock::now();
+    }
+    for (auto it = jobs_.begin(); it != jobs_.end();) {
+      const fs::path exit_file = file(it->first, "exit");
+      if (fs::exists(exit_file)) {
+        Finished f{it->first, -1, {}};
+        const std::string code = trim(read_or_empty(exit_file));
+        f.exit_code = code.empty() ? -1 : std::atoi(code.c_str());
+        done.push_back(std::move(f));
+        it = jobs_.erase(it);
+        continue;
+      }
+      if (ask && queued.count(it->second.slurm_id) == 0) {
+        // Gone from the queue without an exit record: cancelled, failed to start, or killed
+        // at its time limit. Asked twice, so that a record being written is not missed.
+        if (++it->second.missing >= 2) {
+          const auto show = run("scontrol show job -o " + it->second.slurm_id);
+          std::string state = "unknown";
+          if (const auto at = show.text.find("JobState="); at != std::string::npos) {
+            state = show.text.substr(at + 9, show.text.find(' ', at) - at - 9);
+          }
+          done.push_back(
+              {it->first, -1,
+               fmt::format("SLURM job {} ended without an exit record (state {})", it->second.slurm_id, state)});
+          it = jobs_.erase(it);
+          continue;
+        }
+      }
+      ++it;
+    }
+    return done;
+  }
+
+  size_t running() const override { return jobs_.size(); }
+
+  std::string stop_all() override {
+    if (jobs_.empty()) return {};
+    std::string ids;
+    for (const auto& [id, job] : jobs_) {
+      if (!ids.empty()) ids += ',';
+      ids += job.slurm_id;
+    }
+    return fmt::format(
+        "{} SLURM job{} keep running ({}): run the same command again to collect them, or cancel them with scancel",
+        jobs_.size(), jobs_.size() == 1 ? "" : "s", ids);
+  }
+
+ private:
+  struct Tracked {
+    std::string slurm_id;
+    int missing = 0;
+  };
+
+  fs::path file(const std::string& id, const char* extension) const {
+    return options_.state_dir / fmt::format("{}.{}", id, extension);
+  }
+
+  // Ids of this user's jobs that are pending or running.
+  std::set<std::string> active() const {
+    const auto out = run(fmt::format("squeue -h -o '%i %T' -u {}", shell_quote(user_name())));
+    if (out.code != 0) throw std::runtime_error("squeue failed: " + trim(out.text));
+    std::set<std::string> ids;
+    std::istringstream lines(out.text);
+    std::string id, state;
+    while (lines >> id >> state) {
+      if (state != "COMPLETED" && state != "CANCELLED" && state != "FAILED" && state != "TIMEOUT" &&
+          state != "NODE_FAIL" && state != "OUT_OF_MEMORY" && state != "PREEMPTED" && state != "BOOT_FAIL" &&
+          state != "DEADLINE") {
+        ids.insert(id);
+      }
+    }
+    return ids;
+  }
+
+  SlurmOptions options_;
+  std::map<std::string, Tracked> jobs_;
+  Clock::time_point last_query_ = Clock::now() - std::chrono::hours(1);
+};
+
+}  // namespace
+
+std::unique_ptr<Backend> slurm_backend(SlurmOptions options) {
+  return std::make_unique<SlurmBackend>(std::move(options));
+}
+
+}  // namespace designer::jobs

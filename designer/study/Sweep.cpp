@@ -1,0 +1,346 @@
+#include "designer/study/Sweep.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <chrono>
+#include <fstream>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <numeric>
+#include <thread>
+
+#include "designer/conveying/Conveying.hpp"
+#include "designer/core/Error.hpp"
+#include "designer/core/Hash.hpp"
+#include "designer/core/Interrupt.hpp"
+#include "designer/core/Text.hpp"
+#include "designer/params/Parameters.hpp"
+#include "designer/study/Results.hpp"
+
+namespace designer::study {
+namespace {
+
+namespace fs = std::filesystem;
+using json = nlohmann::json;
+using Clock = std::chrono::steady_clock;
+
+constexpr const char* kPlanFile = "sweep.json";
+
+double default_timeout(params::Fidelity fidelity) {
+  // Far beyond a normal run of the preset (its revolution limit ends it): only a hung engine
+  // meets it. The same defaults as `designer simulate`.
+  switch (fidelity) {
+    case params::Fidelity::smoke:
+      return 1800;
+    case params::Fidelity::fast:
+      return 3 * 3600;
+    case params::Fidelity::paper:
+      break;
+  }
+  return 14 * 86400;
+}
+
+json plan_json(const Plan& p) {
+  json axes = json::array();
+  for (const auto& axis : p.axes) axes.push_back({{"key", axis.key}, {"values", axis.values}});
+  json evaluations = json::array();
+  for (const auto& e : p.evaluations) {
+    evaluations.push_back({{"id", e.id},
+                           {"point", e.point},
+                           {"point_label", e.point_label},
+                           {"axis_values", e.axis_values},
+                           {"material", e.material},
+                           {"polymer", e.polymer},
+                           {"form", e.form},
+                           {"point_file", e.point_file.string()},
+                           {"run_folder", e.run_folder.string()},
+                           {"plan_failure", e.plan_failure}});
+  }
+  return {{"study", p.study_name},
+          {"description", p.description},
+          {"axes", axes},
+          {"shape", p.shape},
+          {"fidelity", p.fidelity},
+          {"rpm", p.rpm},
+          {"seed", p.seed},
+          {"ranks", p.ranks},
+          {"jobs", p.jobs},
+          {"backend", p.backend},
+          {"timeout_s", p.timeout_s},
+          {"command", p.command},
+          {"library", p.library},
+          {"designer", p.designer},
+          {"evaluations", evaluations}};
+}
+
+std::string minutes(double seconds) {
+  if (seconds < 90) return fmt::format("{:.0f} s", seconds);
+  if (seconds < 5400) return fmt::format("{:.0f} min", seconds / 60);
+  return fmt::format("{:.1f} h", seconds / 3600);
+}
+
+std::string describe(const Evaluation& e) {
+  return fmt::format("{} {}", e.point_label, e.material);
+}
+
+std::string value_text(const Outcome& o) {
+  if (o.has_value()) return fmt::format("{:.3f} ± {:.3f} g/rev", o.m_rev_g, o.m_rev_ci_g);
+  return o.status + (o.reason.empty() ? "" : ": " + o.reason);
+}
+
+// The last progress line a running `designer simulate` printed ("  45 s: 1.25 of ...").
+std::string last_progress(const fs::path& log) {
+  std::ifstream in(log);
+  std::string line, last;
+  while (std::getline(in, line)) {
+    if (line.find(" of at most ") != std::string::npos) last = line;
+  }
+  const auto colon = last.find(": ");
+  return colon == std::string::npos ? "starting" : last.substr(colon + 2);
+}
+
+// The tail of a job's log, for a failure without a recorded reason.
+std::string log_tail(const fs::path& log) {
+  std::ifstream in(log);
+  std::string line, last;
+  while (std::getline(in, line)) {
+    if (!line.empty()) last = line;
+  }
+  return last;
+}
+
+}  // namespace
+
+Plan plan_sweep(const SweepSetup& s, const Say& say) {
+  Plan p;
+  p.out = s.out;
+  p.study_name = s.study.name;
+  p.description = s.study.description;
+  p.axes = s.study.sweep;
+  p.shape = std::string(materials::shape_name(s.shape));
+  p.fidelity = std::string(params::fidelity_name(s.fidelity));
+  p.backend = s.backend;
+  p.rpm = s.rpm;
+  p.seed = s.seed;
+  p.ranks = s.ranks;
+  p.jobs = s.jobs;
+  p.timeout_s = s.timeout_s > 0 ? s.timeout_s : default_timeout(s.fidelity);
+  p.command = s.command_line;
+  p.library = fs::absolute(s.library).string();
+  p.designer = s.designer.string();
+
+  fs::create_directories(s.out / "points");
+  core::write_file_atomic(s.out / "study.toml", params::dump_study(s.study));
+  conveying::Context context;
+  context.out = s.out;
+  const auto settings = conveying::settings_for(s.fidelity);
+  const auto points = params::design_points(s.study);
+  for (size_t i = 0; i < points.size(); ++i) {
+    // The job reads its design from this file: planning from the same file keeps the
+    // sweep's and the job's idea of the run folder identical.
+    params::Study one = s.study;
+    one.geometry = points[i].spec;
+    one.sweep.clear();
+    one.description = points[i].label;
+    const std::string text = params::dump_study(one);
+    const fs::path point_file = fs::path("points") / (core::content_hash(text) + ".toml");
+    if (!fs::exists(s.out / point_file)) core::write_file_atomic(s.out / point_file, text);
+    const auto spec = params::load_study(s.out / point_file).geometry;
+
+    std::vector<double> axis_values;
+    for (const auto& axis : s.study.sweep) axis_values.push_back(params::find_parameter(axis.key)->get(spec));
+    if (say) say(fmt::format("design point {}/{} ({}): meshes", i + 1, points.size(), points[i].label));
+    for (const auto& material : s.materials) {
+      Evaluation e;
+      e.point = i;
+      e.point_label = points[i].label;
+      e.axis_values = axis_values;
+      e.material = material.name;
+      e.polymer = material.polymer;
+      e.form = material.form;
+      e.point_file = point_file;
+      e.id = core::content_hash(fmt::format("{}\n{}\nshape={} fidelity={} rpm={} seed={}", text,
+                                            materials::dump_material(material), p.shape, p.fidelity,
+                                            core::format_number(s.rpm), s.seed));
+      conveying::Request request;
+      request.design = spec;
+      request.material = material;
+      request.shape = s.shape;
+      request.settings = settings;
+      request.rpm = s.rpm;
+      request.seed = s.seed;
+      try {
+        e.run_folder = fs::relative(conveying::locate(request, context).run_folder, s.out);
+      } catch (const core::DesignError& error) {
+        e.plan_failure = fmt::format("geometry: {}", error.what());
+        if (say) say(fmt::format("  design point {} cannot be meshed: {}", points[i].label, error.what()));
+      }
+      p.evaluations.push_back(std::move(e));
+    }
+  }
+  core::write_file_atomic(s.out / kPlanFile, plan_json(p).dump(2) + "\n");
+  return p;
+}
+
+Plan load_plan(const fs::path& out) {
+  const fs::path file = out / kPlanFile;
+  if (!fs::exists(file)) {
+    throw core::InputError(out.string(), "is not a sweep's results folder (no sweep.json; run designer sweep first)");
+  }
+  const json j = json::parse(core::read_text_file(file, "sweep plan"));
+  Plan p;
+  p.out = out;
+  p.study_name = j.at("study");
+  p.description = j.value("description", "");
+  for (const auto& axis : j.at("axes")) p.axes.push_back({axis.at("key"), axis.at("values")});
+  p.shape = j.at("shape");
+  p.fidelity = j.at("fidelity");
+  p.backend = j.value("backend", "local");
+  p.rpm = j.at("rpm");
+  p.seed = j.at("seed");
+  p.ranks = j.at("ranks");
+  p.jobs = j.at("jobs");
+  p.timeout_s = j.value("timeout_s", 0.0);
+  p.command = j.value("command", "");
+  p.library = j.value("library", "");
+  p.designer = j.value("designer", "");
+  for (const auto& x : j.at("evaluations")) {
+    Evaluation e;
+    e.id = x.at("id");
+    e.point = x.at("point");
+    e.point_label = x.at("point_label");
+    e.axis_values = x.at("axis_values").get<std::vector<double>>();
+    e.material = x.at("material");
+    e.polymer = x.at("polymer");
+    e.form = x.at("form");
+    e.point_file = x.at("point_file").get<std::string>();
+    e.run_folder = x.at("run_folder").get<std::string>();
+    e.plan_failure = x.value("plan_failure", "");
+    p.evaluations.push_back(std::move(e));
+  }
+  return p;
+}
+
+jobs::Job evaluation_job(const Plan& p, const Evaluation& e) {
+  const fs::path out = fs::absolute(p.out);
+  jobs::Job job;
+  job.id = e.id;
+  job.name = fmt::format("designer-{}", e.id.substr(0, 8));
+  job.log = out / "logs" / (e.id + ".log");
+  job.cores = p.ranks;
+  job.time_limit_s = p.timeout_s + 600;  // the scheduler's limit stays above designer's own
+  job.argv = {p.designer,   "simulate",
+              "--study",    (out / e.point_file).string(),
+              "--material", e.material,
+              "--library",  p.library,
+              "--shape",    p.shape,
+              "--fidelity", p.fidelity,
+              "--rpm",      core::format_number(p.rpm),
+              "--seed",     std::to_string(p.seed),
+              "--ranks",    std::to_string(p.ranks),
+              "--timeout",  core::format_number(p.timeout_s),
+              "--out",      out.string()};
+  return job;
+}
+
+SweepSummary run_sweep(const Plan& p, jobs::Backend& backend, const Say& say) {
+  const auto start = Clock::now();
+  const auto since = [&](Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); };
+  SweepSummary summary;
+  summary.total = p.evaluations.size();
+
+  std::vector<const Evaluation*> waiting;
+  for (const auto& e : p.evaluations) {
+    if (!e.plan_failure.empty()) {
+      record_failure(p, e, e.plan_failure);
+      ++summary.failed;
+    } else if (read_outcome(p, e).finished()) {
+      ++summary.finished_before;
+    } else {
+      waiting.push_back(&e);
+    }
+  }
+  write_evaluations_csv(p, table(p));
+  if (say) {
+    say(fmt::format("{} evaluations: {} finished before, {} to run on {}", summary.total, summary.finished_before,
+                    waiting.size(), backend.name()));
+  }
+
+  std::map<std::string, std::pair<const Evaluation*, Clock::time_point>> running;
+  std::vector<double> durations;
+  std::string latest;
+  auto last_progress_line = Clock::now();
+  const auto progress = [&] {
+    const size_t done = summary.finished_before + summary.ran;
+    std::string eta = "after the first result";
+    if (!durations.empty()) {
+      const double mean = std::accumulate(durations.begin(), durations.end(), 0.0) / double(durations.size());
+      const double slots = std::max<double>(1, std::min<double>(p.jobs, double(waiting.size() + running.size())));
+      eta = minutes(mean * (double(waiting.size()) + 0.5 * double(running.size())) / slots);
+    }
+    say(fmt::format("[{}] {}/{} finished, {} running, {} failed, {} waiting; ETA {}{}", minutes(since(start)), done,
+                    summary.total, running.size(), summary.failed, waiting.size(), eta,
+                    latest.empty() ? "" : "; latest: " + latest));
+    for (const auto& [id, job] : running) {
+      say(fmt::format("    running {}: {}", describe(*job.first),
+                      last_progress(fs::absolute(p.out) / "logs" / (id + ".log"))));
+    }
+    last_progress_line = Clock::now();
+  };
+
+  while (!waiting.empty() || backend.running() > 0) {
+    if (core::interrupted()) {
+      const std::string note = backend.stop_all();
+      write_evaluations_csv(p, table(p));
+      if (say && !note.empty()) say(note);
+      throw core::Interrupted{};
+    }
+    bool changed = false;
+    while (!waiting.empty()) {
+      const auto job = evaluation_job(p, *waiting.front());
+      if (!backend.can_start(job)) break;
+      backend.start(job);
+      running[job.id] = {waiting.front(), Clock::now()};
+      waiting.erase(waiting.begin());
+    }
+    for (const auto& finished : backend.poll()) {
+      const auto it = running.find(finished.id);
+      if (it == running.end()) continue;
+      const Evaluation& e = *it->second.first;
+      durations.push_back(since(it->second.second));
+      running.erase(it);
+      Outcome o = read_outcome(p, e);
+      if (o.finished()) {
+        clear_failure(p, e);
+        ++summary.ran;
+      } else {
+        // No result: the engine failed (its reason is in the .failed folder's metrics), the
+        // job died, or designer refused. The sweep records why and goes on.
+        std::string reason = finished.message;
+        const fs::path failed_metrics = fs::absolute(p.out) / (e.run_folder.string() + ".failed") / "metrics.json";
+        if (fs::exists(failed_metrics)) {
+          const json m = json::parse(core::read_text_file(failed_metrics, "metrics"));
+          reason = fmt::format("{}: {}", m.value("status", "failed"), m.value("reason", ""));
+        } else if (reason.empty()) {
+          reason = fmt::format("exit code {}: {}", finished.exit_code,
+                               log_tail(fs::absolute(p.out) / "logs" / (e.id + ".log")));
+        }
+        record_failure(p, e, reason);
+        o = read_outcome(p, e);
+        ++summary.failed;
+      }
+      latest = fmt::format("{} {}", describe(e), value_text(o));
+      if (say) say(fmt::format("finished {} in {}: {}", describe(e), minutes(durations.back()), value_text(o)));
+      write_evaluations_csv(p, table(p));
+      changed = true;
+    }
+    if (say && (changed || since(last_progress_line) > 30)) progress();
+    std::this_thread::sleep_for(std::chrono::milliseconds(250));
+  }
+  summary.wall_s = since(start);
+  write_evaluations_csv(p, table(p));
+  return summary;
+}
+
+}  // namespace designer::study

@@ -1,0 +1,90 @@
+#pragma once
+// A sweep: every design point of a study's grid, evaluated for each of the study's
+// materials at one fidelity, particle shape, screw speed and seed.
+//
+//   plan_sweep:  study -> design points (points/<hash>.toml) -> their meshes -> the run
+//                folder each evaluation will write (runs/<hash>/), all recorded in sweep.json
+//   run_sweep:   every evaluation without a finished result becomes a job (`designer
+//                simulate` on this machine or on SLURM); evaluations.csv is rewritten after
+//                each one ends
+//
+// Resume is the cache: an evaluation is finished when its run folder holds metrics.json,
+// which `designer simulate` writes last. Re-running the same sweep re-uses those and runs
+// the rest; a failed evaluation is tried again.
+
+#include <filesystem>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "designer/jobs/Jobs.hpp"
+#include "designer/materials/Material.hpp"
+#include "designer/params/Fidelity.hpp"
+#include "designer/params/Study.hpp"
+
+namespace designer::study {
+
+struct SweepSetup {
+  params::Study study;  ///< with its sweep axes (command-line ranges already applied)
+  std::vector<materials::Material> materials;
+  materials::Shape shape = materials::Shape::sphere;
+  params::Fidelity fidelity = params::Fidelity::fast;
+  double rpm = 100;
+  int seed = 1;
+  int ranks = 1;                   ///< MPI ranks per evaluation
+  int jobs = 1;                    ///< evaluations at once
+  std::string backend = "local";   ///< local | slurm
+  double timeout_s = 0;            ///< per evaluation; 0: the fidelity's default
+  std::filesystem::path out;       ///< results/<study>
+  std::filesystem::path library;   ///< the material folder the jobs read
+  std::filesystem::path designer;  ///< the executable the jobs run (absolute)
+  std::string command_line;
+};
+
+struct Evaluation {
+  std::string id;  ///< hash of the design point, material, shape, fidelity, rpm and seed
+  size_t point = 0;
+  std::string point_label;          ///< "phi_z_deg=7.5", or "base"
+  std::vector<double> axis_values;  ///< one per sweep axis, in the key's unit
+  std::string material, polymer, form;
+  std::filesystem::path point_file;  ///< relative to the results folder: points/<hash>.toml
+  std::filesystem::path run_folder;  ///< relative: runs/<hash>; empty when the geometry failed
+  std::string plan_failure;          ///< why the design point could not be meshed
+};
+
+struct Plan {
+  std::filesystem::path out;
+  std::string study_name, description;
+  std::vector<params::SweepAxis> axes;
+  std::string shape, fidelity, backend;
+  double rpm = 100;
+  int seed = 1, ranks = 1, jobs = 1;
+  double timeout_s = 0;
+  std::string command;
+  std::string library, designer;
+  std::vector<Evaluation> evaluations;
+};
+
+using Say = std::function<void(const std::string&)>;
+
+/// Writes study.toml, points/*.toml and sweep.json into setup.out and builds the meshes of
+/// every design point (cached). A design point whose geometry fails is recorded, not fatal.
+[[nodiscard]] Plan plan_sweep(const SweepSetup& setup, const Say& say);
+
+/// The plan of the last sweep written into `out` (sweep.json); InputError if there is none.
+[[nodiscard]] Plan load_plan(const std::filesystem::path& out);
+
+struct SweepSummary {
+  size_t total = 0, finished_before = 0, ran = 0, failed = 0;
+  double wall_s = 0;
+};
+
+/// Runs every unfinished evaluation of the plan on `backend`, keeps evaluations.csv current
+/// and prints progress. Throws core::Interrupted after Ctrl-C (running local jobs are
+/// stopped; finished ones are kept).
+SweepSummary run_sweep(const Plan& plan, jobs::Backend& backend, const Say& say);
+
+/// The `designer simulate` job of one evaluation.
+[[nodiscard]] jobs::Job evaluation_job(const Plan& plan, const Evaluation& evaluation);
+
+}  // namespace designer::study

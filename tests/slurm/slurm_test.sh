@@ -1,0 +1,68 @@
+#!/usr/bin/env bash
+# designer sweep --backend slurm through a real single-node SLURM (slurmctld, slurmd and
+# munge from Debian's packages, started and stopped here, loopback only): each evaluation
+# is a batch job running `designer simulate`; the sweep is killed (kill -9) while its jobs
+# run, the jobs go on, and the sweep run again adopts them (no second submission) and
+# collects their results into the same tree.
+# Usage: slurm_test.sh <designer> <source dir>
+set -uo pipefail
+designer=$1
+source_dir=$2
+source "$(dirname "$0")/../lib.sh"
+cluster_sh=$(dirname "$0")/cluster.sh
+# Socket paths are limited to 108 bytes: a short folder of its own.
+cluster=$(mktemp -d /tmp/slurm.XXXXXX)
+trap '"$cluster_sh" stop "$cluster" >/dev/null 2>&1; rm -rf "$cluster" "$work"' EXIT
+if ! eval "$("$cluster_sh" start "$cluster" 2>"$work/cluster.txt")"; then
+  fail "start a single-node SLURM"
+  cat "$work/cluster.txt"
+  finish
+  exit 1
+fi
+pass "single-node SLURM up ($(sinfo -h -o '%N %c CPUs %T'))"
+
+out=$work/study
+args=(sweep --study "$source_dir/sweeps/default.toml" --set barrel.d_z_max_mm=38 --phi 10 --fidelity smoke
+      --backend slurm --ranks 1 --no-report)
+"$designer" "${args[@]}" --out "$out" > "$work/first.txt" 2>&1 &
+pid=$!
+for _ in $(seq 60); do
+  [[ $(ls "$out"/slurm/*.jobid 2>/dev/null | wc -l) -eq 2 ]] && break
+  sleep 1
+done
+ids_before=$(cat "$out"/slurm/*.jobid 2>/dev/null | sort | tr '\n' ' ')
+kill -9 "$pid" 2>/dev/null
+wait "$pid" 2>/dev/null
+queued=$(squeue -h -o '%i' | sort | tr '\n' ' ')
+[[ -n $ids_before && $queued == "$ids_before" ]] &&
+  pass "2 evaluations submitted as SLURM jobs ($ids_before); they run on after the sweep is killed" ||
+  { fail "submission (job ids '$ids_before', queue '$queued')"; cat "$work/first.txt"; }
+
+"$designer" "${args[@]}" --out "$out" > "$work/second.txt" 2>&1
+status=$?
+ids_after=$(cat "$out"/slurm/*.jobid 2>/dev/null | sort | tr '\n' ' ')
+ok_rows=$(grep -c ',ok,' "$out/evaluations.csv" 2>/dev/null)
+[[ $status -eq 0 && $ok_rows -eq 2 ]] && pass "the sweep run again collects both results (evaluations.csv: 2 ok)" ||
+  { fail "collect (exit $status, $ok_rows ok)"; cat "$work/second.txt"; tail -5 "$out"/logs/*.log; }
+[[ $ids_after == "$ids_before" ]] && pass "the restarted sweep adopted the running jobs instead of submitting again" ||
+  fail "jobs submitted again: before '$ids_before', after '$ids_after'"
+grep -q "m_rev .* g/rev" "$out"/logs/*.log && [[ -s $(ls "$out"/runs/*/metrics.json | head -1) ]] &&
+  pass "each job ran designer simulate on the node and wrote its run folder" || fail "job logs / run folders"
+"$designer" status "$out" > "$work/status.txt" 2>&1 && grep -q "2 finished with a value" "$work/status.txt" &&
+  pass "designer status reads the collected results" || { fail "status"; cat "$work/status.txt"; }
+
+# A cancelled job is a failed evaluation with the scheduler's word for it; the sweep goes on.
+"$designer" "${args[@]}" --seed 2 --out "$work/cancelled" > "$work/cancel.txt" 2>&1 &
+pid=$!
+for _ in $(seq 60); do
+  [[ $(ls "$work"/cancelled/slurm/*.jobid 2>/dev/null | wc -l) -eq 2 ]] && break
+  sleep 1
+done
+scancel "$(cat "$work"/cancelled/slurm/*.jobid | head -1)"
+wait "$pid"
+status=$?
+grep -q ',failed,.*SLURM job [0-9]* ended without an exit record' "$work/cancelled/evaluations.csv" &&
+  grep -q ',ok,' "$work/cancelled/evaluations.csv" && [[ $status -eq 3 ]] &&
+  pass "a cancelled job is recorded as failed (exit 3), the other evaluation finishes" ||
+  { fail "cancelled job (exit $status)"; cat "$work/cancel.txt"; cat "$work/cancelled/evaluations.csv"; }
+finish

@@ -1,0 +1,143 @@
+#!/usr/bin/env bash
+# designer sweep with the real engine at smoke fidelity on the standard feed zone (38 mm):
+# bad input exits 2 and writes nothing; a sweep of 2 design points x 2 materials fills
+# evaluations.csv and the report; a sweep killed (kill -9) at a random moment and run again
+# ends with the same evaluations.csv; a second sweep of the same folder is locked out; a
+# failed evaluation is recorded and the sweep goes on; status and report read the tree; the
+# report renders in headless Chromium.
+# Usage: sweep_test.sh <designer> <source dir>
+set -uo pipefail
+designer=$1
+source_dir=$2
+source "$(dirname "$0")/../lib.sh"
+args=(sweep --study "$source_dir/sweeps/default.toml" --set barrel.d_z_max_mm=38 --phi 8,12 --fidelity smoke
+      --jobs 2 --ranks 1)
+
+# --- bad input: exit 2, the parameter named, nothing written ---------------------------------
+bad() {
+  local what=$1 pattern=$2
+  shift 2
+  "$designer" "${args[@]}" "$@" --out "$work/bad" > "$work/bad.txt" 2>&1
+  local status=$?
+  [[ $status -eq 2 ]] && grep -q -- "$pattern" "$work/bad.txt" && [[ ! -e "$work/bad" ]] &&
+    pass "bad input ($what): exit 2, names $pattern, writes nothing" ||
+    { fail "bad input ($what): exit $status"; cat "$work/bad.txt"; }
+}
+bad "range syntax" "--phi" --phi 5:x
+bad "range order" "the end must be >= the start" --phi 15:5
+bad "value out of range" "barrel.phi_z_deg" --phi 5,95
+bad "too many jobs" "--jobs" --jobs 3
+bad "unknown material" "--materials" --materials pe-hd-virgin,nylon
+bad "unknown backend" "--backend" --backend pbs
+
+# --- the reference sweep ------------------------------------------------------------------------
+ref=$work/ref
+"$designer" "${args[@]}" --out "$ref" > "$work/ref.txt" 2>&1
+status=$?
+rows=$(tail -n +2 "$ref/evaluations.csv" 2>/dev/null | grep -c ',ok,')
+[[ $status -eq 0 && $rows -eq 4 ]] && pass "sweep: 4 evaluations ok in evaluations.csv" ||
+  { fail "sweep (exit $status, $rows ok rows)"; cat "$work/ref.txt"; }
+python3 - "$ref/evaluations.csv" <<'PY' && pass "evaluations.csv: m_rev > 0 with a CI, R = regrind/virgin per point" || fail "evaluations.csv content"
+import csv, sys, math
+rows = list(csv.DictReader(open(sys.argv[1])))
+by = {}
+for r in rows:
+    m, c = float(r["m_rev_g"]), float(r["m_rev_ci95_g"])
+    assert m > 0.5 and 0 < c < m, r
+    by.setdefault(r["point"], {})[r["form"]] = r
+for point, pair in by.items():
+    R = float(pair["regrind"]["R"])
+    assert math.isclose(R, float(pair["regrind"]["m_rev_g"]) / float(pair["virgin"]["m_rev_g"]), rel_tol=1e-4), point
+    assert pair["virgin"]["R"] == pair["regrind"]["R"]
+PY
+grep -q "finished, .* running, .* failed, .* waiting; ETA" "$work/ref.txt" && grep -q "report: " "$work/ref.txt" &&
+  pass "progress lines with ETA, and where the report is" || fail "progress display"
+for f in study.toml sweep.json report/index.html report/figures/m_rev.svg report/figures/R.svg \
+         report/best/cad/barrel.step report/best/meshes/screw.stl; do
+  [[ -s "$ref/$f" ]] || { fail "missing $f"; missing=1; }
+done
+[[ -z ${missing:-} ]] && pass "study.toml, sweep.json, report with figures and the best design's STEP/STL"
+[[ -z $(find "$ref" -name '*.partial*' -o -name '*.tmp*') ]] && pass "nothing half-written left" ||
+  fail "half-written files: $(find "$ref" -name '*.partial*' -o -name '*.tmp*')"
+
+# Run again: everything is re-used.
+start=$(date +%s)
+"$designer" "${args[@]}" --out "$ref" --no-report > "$work/again.txt" 2>&1
+grep -q "4 finished before, 0 to run" "$work/again.txt" && (( $(date +%s) - start < 20 )) &&
+  pass "the same sweep again re-uses all 4 evaluations" || { fail "re-use"; cat "$work/again.txt"; }
+
+"$designer" status "$ref" > "$work/status.txt" 2>&1 && grep -q "4 finished with a value, 0 without" "$work/status.txt" &&
+  pass "designer status: 4 finished" || { fail "status"; cat "$work/status.txt"; }
+rm -rf "$ref/report"
+"$designer" report "$ref" --no-pdf > "$work/report.txt" 2>&1 && [[ -s "$ref/report/index.html" ]] &&
+  pass "designer report rebuilds the report from the tree" || { fail "report"; cat "$work/report.txt"; }
+
+# --- kill -9 at a random moment, run again: the same table ----------------------------------
+killed=$work/killed
+"$designer" "${args[@]}" --out "$killed" --no-report > "$work/killed.txt" 2>&1 &
+pid=$!
+sleep 3
+"$designer" "${args[@]}" --out "$killed" --no-report > "$work/locked.txt" 2>&1
+status=$?
+[[ $status -eq 2 ]] && grep -q "being written by pid $pid" "$work/locked.txt" &&
+  pass "a second sweep of the same folder is locked out (exit 2, names the holder)" ||
+  { fail "lock (exit $status)"; cat "$work/locked.txt"; }
+delay=$((5 + RANDOM % 110))
+sleep "$delay"
+kill -9 "$pid" 2>/dev/null
+wait "$pid" 2>/dev/null
+sleep 1
+orphans=0
+for p in $(pgrep -f liggghts-designer); do
+  [[ $(readlink "/proc/$p/cwd" 2>/dev/null) == "$killed"* ]] && orphans=$((orphans + 1))
+done
+[[ $orphans -eq 0 ]] && pass "kill -9 of the sweep leaves no engine running" || fail "$orphans engines outlive the sweep"
+"$designer" "${args[@]}" --out "$killed" --no-report > "$work/resumed.txt" 2>&1
+status=$?
+cmp -s "$ref/evaluations.csv" "$killed/evaluations.csv" && [[ $status -eq 0 ]] &&
+  pass "killed after $((delay + 3)) s and run again: the same evaluations.csv ($(grep -m1 -o '[0-9]* finished before' "$work/resumed.txt"))" ||
+  { fail "resume after kill at $((delay + 3)) s (exit $status)"; diff "$ref/evaluations.csv" "$killed/evaluations.csv"; cat "$work/resumed.txt"; }
+
+# --- a failed evaluation is recorded and the sweep goes on ---------------------------------
+# Fault injection: an engine wrapper that fails the regrind case and runs the real engine for
+# everything else (the evaluation after the failure is a real run).
+engine=${DESIGNER_LIGGGHTS:-$(dirname "$designer")/liggghts-designer}
+cat > "$work/flaky-engine" <<SH
+#!/bin/sh
+if grep -q regrind materials.in 2>/dev/null; then echo "ERROR: injected failure for the test (x.cpp:1)"; exit 1; fi
+exec "$engine" "\$@"
+SH
+chmod +x "$work/flaky-engine"
+DESIGNER_LIGGGHTS=$work/flaky-engine "$designer" "${args[@]}" --phi 8 --materials pe-hd-regrind,pe-hd-virgin --jobs 1 \
+  --out "$work/flaky" > "$work/flaky.txt" 2>&1
+status=$?
+python3 - "$work/flaky/evaluations.csv" <<'PY' && [[ $status -eq 3 ]] && grep -q "injected failure" "$work/flaky/report/index.html" &&
+import csv, sys
+rows = {r["material"]: r for r in csv.DictReader(open(sys.argv[1]))}
+assert rows["pe-hd-regrind"]["status"] == "failed" and "injected failure" in rows["pe-hd-regrind"]["reason"], rows
+assert rows["pe-hd-virgin"]["status"] == "ok", rows
+PY
+  pass "a failed evaluation is recorded with its reason, the next one runs, the report lists it (exit 3)" ||
+  { fail "failure handling (exit $status)"; cat "$work/flaky.txt"; cat "$work/flaky/evaluations.csv"; }
+
+# --- the report in a real browser -----------------------------------------------------------
+browser=$(command -v chromium || command -v chromium-browser || true)
+if [[ -n $browser ]]; then
+  # A copy of the page with a probe that measures every figure after layout.
+  sed 's|</body>|<script>const s=[...document.querySelectorAll("svg")];document.title="figures "+s.length+" drawn "+s.filter(e=>e.getBoundingClientRect().width>200\&\&e.querySelectorAll("polyline,rect,line").length>5).length;</script></body>|' \
+    "$ref/report/index.html" > "$ref/report/probe.html"
+  flags=(--headless --no-sandbox --disable-gpu --disable-quic --no-first-run --disable-background-networking
+         --disable-component-update --disable-sync --user-data-dir="$work/chromium")
+  "$browser" "${flags[@]}" --dump-dom "file://$ref/report/probe.html" > "$work/dom.html" 2>/dev/null
+  title=$(grep -o '<title>[^<]*</title>' "$work/dom.html")
+  [[ $title =~ figures\ ([0-9]+)\ drawn\ ([0-9]+) ]] && (( BASH_REMATCH[1] >= 4 && BASH_REMATCH[1] == BASH_REMATCH[2] )) &&
+    pass "headless Chromium renders the report: $title" || fail "report in Chromium: '$title'"
+  "$browser" "${flags[@]}" --screenshot="$work/report.png" --window-size=1200,2400 "file://$ref/report/index.html" \
+    > /dev/null 2>&1
+  [[ $(stat -c %s "$work/report.png" 2>/dev/null || echo 0) -gt 50000 ]] &&
+    pass "screenshot of the report ($(stat -c %s "$work/report.png") bytes)" || fail "report screenshot"
+  [[ -n ${DESIGNER_KEEP_SCREENSHOT:-} ]] && cp "$work/report.png" "$DESIGNER_KEEP_SCREENSHOT"
+else
+  fail "chromium not installed (scripts/setup test installs it): the report was not checked in a browser"
+fi
+finish

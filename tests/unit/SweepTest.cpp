@@ -1,0 +1,200 @@
+// The sweep's bookkeeping, on results trees written by the test: outcomes from metrics.json,
+// R with its interval, where R crosses 1, evaluations.csv, failure records, the study lock,
+// and the local job pool with real child processes. The real sweep (engine runs, resume after
+// kill -9, the report in a browser) is tests/sweep/sweep_test.sh.
+
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <cmath>
+#include <fstream>
+#include <thread>
+
+#include "designer/core/Error.hpp"
+#include "designer/core/Text.hpp"
+#include "designer/jobs/Jobs.hpp"
+#include "designer/params/Study.hpp"
+#include "designer/study/Results.hpp"
+#include "designer/study/StudyLock.hpp"
+
+namespace {
+
+namespace fs = std::filesystem;
+using namespace designer;
+
+struct TempDir {
+  fs::path path = fs::temp_directory_path() /
+                  ("designer-sweep-test-" + std::to_string(::getpid()) + "-" + std::to_string(std::rand()));
+  TempDir() { fs::create_directories(path); }
+  ~TempDir() { fs::remove_all(path); }
+};
+
+void write_metrics(const fs::path& folder, const std::string& status, double m_rev, double ci) {
+  fs::create_directories(folder);
+  core::write_file_atomic(folder / "metrics.json",
+                          "{\"status\": \"" + status + "\", \"reason\": \"\", \"m_rev_g\": " +
+                              core::format_number(m_rev) + ", \"m_rev_ci95_g\": " + core::format_number(ci) +
+                              ", \"mass_flow_kg_h\": 1, \"eta\": 0.5, \"revolutions\": 8, \"total_wall_s\": 10}");
+}
+
+// Three design points along phi, virgin and regrind each; regrind's m_rev given per point.
+study::Plan plan_with(const fs::path& out, const std::vector<double>& regrind, const std::vector<double>& ci) {
+  study::Plan p;
+  p.out = out;
+  p.study_name = "t";
+  p.axes = {{"barrel.phi_z_deg", {5, 10, 15}}};
+  p.shape = "sphere";
+  p.fidelity = "smoke";
+  for (size_t i = 0; i < 3; ++i) {
+    for (const char* form : {"virgin", "regrind"}) {
+      study::Evaluation e;
+      e.id = "e" + std::to_string(i) + form;
+      e.point = i;
+      e.point_label = "phi_z_deg=" + core::format_number(p.axes[0].values[i]);
+      e.axis_values = {p.axes[0].values[i]};
+      e.material = std::string("pe-hd-") + form;
+      e.polymer = "pe-hd";
+      e.form = form;
+      e.run_folder = "runs/" + e.id;
+      const bool virgin = std::string(form) == "virgin";
+      write_metrics(out / e.run_folder, "ok", virgin ? 10.0 : regrind[i], ci[i]);
+      p.evaluations.push_back(e);
+    }
+  }
+  return p;
+}
+
+TEST(SweepResults, RatioAndItsInterval) {
+  TempDir dir;
+  const auto plan = plan_with(dir.path, {12, 10.5, 9}, {0.2, 0.2, 0.2});
+  const auto rows = study::table(plan);
+  ASSERT_EQ(rows.size(), 6u);
+  EXPECT_DOUBLE_EQ(rows[1].r, 1.2);
+  EXPECT_DOUBLE_EQ(rows[0].r, rows[1].r) << "both rows of a point carry its R";
+  EXPECT_NEAR(rows[1].r_ci, 1.2 * std::hypot(0.2 / 12, 0.2 / 10), 1e-12);
+}
+
+TEST(SweepResults, CrossingOfOneWithItsUncertainty) {
+  TempDir dir;
+  const auto plan = plan_with(dir.path, {12, 10.5, 9}, {0.2, 0.2, 0.2});
+  const auto crossings = study::r_crossings(plan, study::table(plan));
+  ASSERT_EQ(crossings.size(), 1u);
+  // R = 1.05 at 10 and 0.9 at 15: 1 is reached a third of the way.
+  EXPECT_NEAR(crossings[0].x, 10 + 5.0 / 3, 1e-9);
+  EXPECT_GT(crossings[0].half_width, 0);
+  EXPECT_LT(crossings[0].half_width, 5);
+  // Wider intervals of m_rev widen the crossing's interval.
+  TempDir wide;
+  const auto noisy = plan_with(wide.path, {12, 10.5, 9}, {0.6, 0.6, 0.6});
+  EXPECT_GT(study::r_crossings(noisy, study::table(noisy))[0].half_width, crossings[0].half_width);
+  EXPECT_EQ(study::best_point(study::table(plan)), std::optional<size_t>(1));
+}
+
+TEST(SweepResults, NoCrossingWhenRStaysAboveOne) {
+  TempDir dir;
+  const auto plan = plan_with(dir.path, {13, 12, 11}, {0.2, 0.2, 0.2});
+  EXPECT_TRUE(study::r_crossings(plan, study::table(plan)).empty());
+  EXPECT_EQ(study::best_point(study::table(plan)), std::optional<size_t>(2));
+}
+
+TEST(SweepResults, PendingFailedAndNotSteadyRows) {
+  TempDir dir;
+  auto plan = plan_with(dir.path, {12, 10.5, 9}, {0.2, 0.2, 0.2});
+  fs::remove_all(dir.path / plan.evaluations[5].run_folder);  // not run yet
+  write_metrics(dir.path / plan.evaluations[3].run_folder, "not_steady", 0, 0);
+  auto rows = study::table(plan);
+  EXPECT_EQ(rows[5].outcome.status, "pending");
+  EXPECT_FALSE(rows[5].outcome.finished());
+  EXPECT_EQ(rows[3].outcome.status, "not_steady");
+  EXPECT_TRUE(rows[3].outcome.finished()) << "a run that finished without a steady state is a result";
+  EXPECT_TRUE(std::isnan(rows[3].outcome.m_rev_g));
+  EXPECT_TRUE(std::isnan(rows[3].r));
+  study::record_failure(plan, plan.evaluations[5], "exit code 1: boom");
+  rows = study::table(plan);
+  EXPECT_EQ(rows[5].outcome.status, "failed");
+  EXPECT_EQ(rows[5].outcome.reason, "exit code 1: boom");
+  EXPECT_FALSE(rows[5].outcome.finished()) << "failed evaluations are tried again";
+  study::clear_failure(plan, plan.evaluations[5]);
+  EXPECT_EQ(study::table(plan)[5].outcome.status, "pending");
+}
+
+TEST(SweepResults, CsvIsDeterministicAndQuotesReasons) {
+  TempDir dir;
+  auto plan = plan_with(dir.path, {12, 10.5, 9}, {0.2, 0.2, 0.2});
+  fs::remove_all(dir.path / plan.evaluations[5].run_folder);
+  study::record_failure(plan, plan.evaluations[5], "engine error: \"Lost atoms\", at step 10");
+  const auto csv = study::evaluations_csv(plan, study::table(plan));
+  EXPECT_EQ(csv, study::evaluations_csv(plan, study::table(plan)));
+  EXPECT_EQ(csv.substr(0, csv.find('\n')),
+            "point,barrel.phi_z_deg,material,polymer,form,shape,fidelity,rpm,seed,status,m_rev_g,m_rev_ci95_g,"
+            "mass_flow_kg_h,eta,revolutions,R,R_ci95,reason,run");
+  EXPECT_NE(csv.find(",failed,,,,,,,,\"engine error: \"\"Lost atoms\"\", at step 10\",runs/e2regrind"),
+            std::string::npos)
+      << csv;
+  EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 7);
+}
+
+TEST(StudyFile, MaterialsList) {
+  TempDir dir;
+  std::ofstream(dir.path / "s.toml") << "[study]\nname = \"x\"\nmaterials = [\"pp-virgin\", \"pp-regrind\"]\n";
+  const auto study = params::load_study(dir.path / "s.toml");
+  EXPECT_EQ(study.materials, (std::vector<std::string>{"pp-virgin", "pp-regrind"}));
+  EXPECT_NE(params::dump_study(study).find("materials = [\"pp-virgin\", \"pp-regrind\"]"), std::string::npos);
+  std::ofstream(dir.path / "bad.toml") << "[study]\nmaterials = [\"pp-virgin\", \"pp-virgin\", 3]\n";
+  try {
+    (void)params::load_study(dir.path / "bad.toml");
+    ADD_FAILURE() << "accepted a repeated and a non-string material";
+  } catch (const core::InputError& error) {
+    EXPECT_EQ(error.issues().size(), 2u);
+    EXPECT_NE(std::string(error.issues()[0].to_string()).find("study.materials"), std::string::npos);
+  }
+}
+
+TEST(StudyLock, SecondWriterIsRefusedWithTheHolder) {
+  TempDir dir;
+  {
+    const study::StudyLock lock(dir.path);
+    ASSERT_TRUE(study::StudyLock::holder(dir.path).has_value());
+    EXPECT_NE(study::StudyLock::holder(dir.path)->find("pid " + std::to_string(::getpid())), std::string::npos);
+    try {
+      const study::StudyLock second(dir.path);
+      ADD_FAILURE() << "two locks on one folder";
+    } catch (const core::InputError& error) {
+      EXPECT_NE(std::string(error.issues()[0].to_string()).find("being written by pid"), std::string::npos);
+    }
+  }
+  EXPECT_FALSE(study::StudyLock::holder(dir.path).has_value()) << "released with its owner";
+  const study::StudyLock again(dir.path);
+}
+
+TEST(LocalJobs, RunsWithinTheCoreBudgetAndReportsExitCodes) {
+  TempDir dir;
+  const auto backend = jobs::local_backend(2, 3);
+  const auto job = [&](const std::string& id, const std::string& script, int cores) {
+    return jobs::Job{id, id, {"/bin/sh", "-c", script}, dir.path / (id + ".log"), cores, 60};
+  };
+  const auto a = job("a", "echo hello; exit 0", 2), b = job("b", "sleep 0.2; exit 3", 1), c = job("c", "exit 0", 1);
+  ASSERT_TRUE(backend->can_start(a));
+  backend->start(a);
+  ASSERT_TRUE(backend->can_start(b));
+  backend->start(b);
+  EXPECT_FALSE(backend->can_start(c)) << "2 jobs at most";
+  std::map<std::string, int> codes;
+  for (int i = 0; i < 100 && codes.size() < 2; ++i) {
+    for (const auto& f : backend->poll()) codes[f.id] = f.exit_code;
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+  EXPECT_EQ(codes["a"], 0);
+  EXPECT_EQ(codes["b"], 3);
+  EXPECT_EQ(core::read_text_file(dir.path / "a.log", "log"), "hello\n");
+  EXPECT_EQ(backend->running(), 0u);
+  // A job that needs more cores than are free waits.
+  const auto big = job("big", "sleep 5", 3);
+  backend->start(c);
+  EXPECT_FALSE(backend->can_start(big));
+  backend->start(job("long", "sleep 30", 1));
+  EXPECT_NE(backend->stop_all().find("stopped"), std::string::npos);
+  EXPECT_EQ(backend->running(), 0u);
+}
+
+}  // namespace
