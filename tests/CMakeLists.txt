@@ -9,7 +9,7 @@ add_executable(designer_unit_tests
   unit/SteadyStateTest.cpp unit/ConveyingTest.cpp unit/SweepTest.cpp)
 target_link_libraries(designer_unit_tests PRIVATE designer::params designer::geometry designer::mesh
                                                   designer::dem designer::contact designer::core designer::materials
-                                                  designer::optimize designer::calibrate designer::metrics designer::conveying designer::study designer::jobs
+                                                  designer::optimize designer::calibrate designer::metrics designer::conveying designer::study designer::jobs designer::report
                                                   GTest::gtest_main)
 target_compile_definitions(designer_unit_tests PRIVATE DESIGNER_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 gtest_discover_tests(designer_unit_tests TEST_PREFIX "unit.")

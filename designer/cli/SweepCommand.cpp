@@ -5,7 +5,10 @@
 #include <signal.h>
 #include <unistd.h>
 
+#include <algorithm>
+#include <map>
 #include <memory>
+#include <regex>
 
 #include "Commands.hpp"
 #include "designer/core/Error.hpp"
@@ -73,6 +76,15 @@ void add_axis(params::Study& study, const std::string& key, const std::string& s
     const size_t before = issues.size();
     params::set_parameter(scratch, key, core::format_number(value), flag, issues);
     if (issues.size() != before) return;
+  }
+  for (size_t i = 0; i < values.size(); ++i) {
+    for (size_t j = 0; j < i; ++j) {
+      if (values[i] == values[j]) {
+        issues.push_back({flag, fmt::format("= {}: {} is listed twice (each design point once)", spec,
+                                            core::format_number(values[i]))});
+        return;
+      }
+    }
   }
   std::erase_if(study.sweep, [&](const params::SweepAxis& axis) { return axis.key == key; });
   study.sweep.push_back({key, values});
@@ -164,7 +176,21 @@ Runner add_sweep_command(CLI::App& app) {
       add_axis(study, assignment.substr(0, equals), assignment.substr(equals + 1),
                "--vary " + assignment.substr(0, equals), issues);
     }
-    if (!args->materials.empty()) study.materials = split_list(args->materials);
+    if (!args->materials.empty()) {
+      study.materials = split_list(args->materials);
+      if (study.materials.empty()) issues.push_back({"--materials", "= " + args->materials + ": names no material"});
+      for (size_t i = 0; i < study.materials.size(); ++i) {
+        const auto& name = study.materials[i];
+        if (!std::regex_match(name, std::regex("[a-z0-9][a-z0-9_-]{0,63}"))) {
+          issues.push_back({"--materials", fmt::format("= {}: '{}' is not a material name (a-z, 0-9, _ and -; see "
+                                                       "designer materials)",
+                                                       args->materials, name)});
+        } else if (std::find(study.materials.begin(), study.materials.begin() + long(i), name) !=
+                   study.materials.begin() + long(i)) {
+          issues.push_back({"--materials", fmt::format("= {}: '{}' is listed twice", args->materials, name)});
+        }
+      }
+    }
 
     study::SweepSetup setup;
     if (const auto shape = materials::parse_shape(args->shape)) {
@@ -184,8 +210,11 @@ Runner add_sweep_command(CLI::App& app) {
     }
     if (args->seed < 1 || args->seed > 100000)
       issues.push_back({"--seed", fmt::format("= {}: must be in 1..100000", args->seed)});
-    if (args->timeout_s < 0) {
-      issues.push_back({"--timeout", fmt::format("= {}: must be > 0 s", core::format_number(args->timeout_s))});
+    constexpr double kTimeoutMax = 30 * 86400.0;
+    if (!(args->timeout_s >= 0 && args->timeout_s <= kTimeoutMax)) {
+      issues.push_back(
+          {"--timeout", fmt::format("= {}: must be in 1..{} s (0 or absent: the fidelity's default)",
+                                    core::format_number(args->timeout_s), core::format_number(kTimeoutMax))});
     }
     const int cores = jobs::available_cores();
     if (args->backend == "local") {
@@ -200,6 +229,9 @@ Runner add_sweep_command(CLI::App& app) {
                                                   "evaluations at once",
                                                   args->jobs, args->ranks, cores, most)});
         }
+      }
+      if (!args->partition.empty()) {
+        issues.push_back({"--partition", fmt::format("= {}: only for --backend slurm", args->partition)});
       }
     } else if (args->backend == "slurm") {
       if (args->ranks < 1 || args->ranks > 1024)
@@ -227,7 +259,32 @@ Runner add_sweep_command(CLI::App& app) {
         }
       }
     }
+    // R pairs one virgin with one regrind material per polymer.
+    std::map<std::pair<std::string, std::string>, std::string> by_form;
+    for (const auto& material : setup.materials) {
+      auto& other = by_form[{material.polymer, material.form}];
+      if (!other.empty()) {
+        issues.push_back({args->materials.empty() ? "study.materials" : "--materials",
+                          fmt::format("{} and {} are both {} {}: R = regrind / virgin would be ambiguous", other,
+                                      material.name, material.polymer, material.form)});
+      }
+      other = material.name;
+    }
+    std::unique_ptr<jobs::Backend> backend;
+    if (issues.empty() && args->backend == "slurm") {
+      try {
+        jobs::SlurmOptions options;
+        options.state_dir =
+            fs::absolute(args->out.empty() ? fs::path("results") / study.name : fs::path(args->out)) / "slurm";
+        options.max_jobs = args->jobs;
+        options.partition = args->partition;
+        backend = jobs::slurm_backend(options);
+      } catch (const std::runtime_error& error) {
+        issues.push_back({"--backend", fmt::format("= slurm: {}", error.what())});
+      }
+    }
     if (!issues.empty()) throw core::InputError(std::move(issues));
+    if (!backend) backend = jobs::local_backend(args->jobs, cores);
 
     setup.study = study;
     setup.rpm = args->rpm;
@@ -257,16 +314,6 @@ Runner add_sweep_command(CLI::App& app) {
     }
     std::fflush(stdout);
     core::install_interrupt_handler();
-    std::unique_ptr<jobs::Backend> backend;
-    if (args->backend == "slurm") {
-      jobs::SlurmOptions options;
-      options.state_dir = fs::absolute(setup.out) / "slurm";
-      options.max_jobs = args->jobs;
-      options.partition = args->partition;
-      backend = jobs::slurm_backend(options);
-    } else {
-      backend = jobs::local_backend(args->jobs, cores);
-    }
     study::SweepSummary summary;
     study::Plan plan;
     try {
@@ -320,11 +367,15 @@ Runner add_status_command(CLI::App& app) {
           }
         }
         const fs::path slurm = plan.out / "slurm";
-        if (holder && fs::exists(slurm / (e.id + ".jobid")) && !fs::exists(slurm / (e.id + ".exit"))) live = true;
-        if (live && holder) state = "running";
+        const std::string key = study::job_key(e);
+        if (fs::exists(slurm / (key + ".jobid")) && !fs::exists(slurm / (key + ".exit"))) {
+          state = "submitted";  // a SLURM job runs on without the sweep; its next run collects it
+        } else if (live && holder) {
+          state = "running";
+        }
       }
       if (row.outcome.has_value()) ++ok;
-      if (state == "running") ++running;
+      if (state == "running" || state == "submitted") ++running;
       if (state == "pending") ++waiting;
       if (!row.outcome.has_value() && state != "running" && state != "pending") ++without;
       if (std::isfinite(row.outcome.total_wall_s)) mean += row.outcome.total_wall_s, ++timed;

@@ -46,4 +46,17 @@ std::string read_text_file(const std::filesystem::path& path, std::string_view w
   return text.str();
 }
 
+std::string shell_quote(std::string_view word) {
+  std::string out = "'";
+  for (char c : word) {
+    if (c == '\'') {
+      out += "'\\''";
+    } else {
+      out += c;
+    }
+  }
+  out += '\'';
+  return out;
+}
+
 }  // namespace designer::core

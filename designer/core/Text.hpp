@@ -15,6 +15,9 @@ namespace designer::core {
 /// a reader never sees half a file. Throws std::runtime_error naming the path on failure.
 void write_file_atomic(const std::filesystem::path& path, std::string_view content);
 
+/// The word in single quotes for /bin/sh ("it's" -> 'it'\''s').
+[[nodiscard]] std::string shell_quote(std::string_view word);
+
 /// Whole file as text; throws InputError naming the path if it is missing or unreadable.
 [[nodiscard]] std::string read_text_file(const std::filesystem::path& path, std::string_view what);
 

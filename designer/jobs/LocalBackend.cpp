@@ -33,21 +33,23 @@ class LocalBackend final : public Backend {
 
   void start(const Job& job) override {
     std::filesystem::create_directories(job.log.parent_path());
+    // Everything the child needs is prepared here: after fork it only makes system calls.
+    std::vector<char*> argv;
+    for (const auto& word : job.argv) argv.push_back(const_cast<char*>(word.c_str()));
+    argv.push_back(nullptr);
+    const pid_t parent = ::getpid();
     const pid_t pid = ::fork();
     if (pid < 0) throw std::runtime_error("fork failed: cannot start " + job.name);
     if (pid == 0) {
       ::setpgid(0, 0);
       ::prctl(PR_SET_PDEATHSIG, SIGTERM);
-      if (::getppid() == 1) _exit(125);
+      if (::getppid() != parent) _exit(125);  // the sweep died before prctl took effect
       const int log = ::open(job.log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
       if (log < 0) _exit(126);
       ::dup2(log, 1);
       ::dup2(log, 2);
       const int null = ::open("/dev/null", O_RDONLY);
       if (null >= 0) ::dup2(null, 0);
-      std::vector<char*> argv;
-      for (const auto& word : job.argv) argv.push_back(const_cast<char*>(word.c_str()));
-      argv.push_back(nullptr);
       ::execv(argv[0], argv.data());
       _exit(127);
     }

@@ -8,11 +8,13 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <map>
+#include <optional>
 #include <set>
 #include <sstream>
 #include <stdexcept>
@@ -26,27 +28,17 @@ namespace {
 namespace fs = std::filesystem;
 using Clock = std::chrono::steady_clock;
 
-std::string shell_quote(const std::string& word) {
-  std::string out = "'";
-  for (char c : word) {
-    if (c == '\'') {
-      out += "'\\''";
-    } else {
-      out += c;
-    }
-  }
-  return out + "'";
-}
-
 struct CommandOutput {
   int code = -1;
   std::string text;
 };
 
 // Runs a scheduler command and returns its standard output (stderr joins it for messages).
+// In a session of its own (setsid --wait), so that the terminal's Ctrl-C reaches the sweep,
+// which then decides, and not a half-done sbatch.
 CommandOutput run(const std::string& command) {
   CommandOutput out;
-  FILE* pipe = ::popen((command + " 2>&1").c_str(), "r");
+  FILE* pipe = ::popen(("setsid --wait " + command + " 2>&1").c_str(), "r");
   if (pipe == nullptr) return out;
   char buffer[4096];
   size_t n = 0;
@@ -77,8 +69,7 @@ std::string user_name() {
 class SlurmBackend final : public Backend {
  public:
   explicit SlurmBackend(SlurmOptions options) : options_(std::move(options)) {
-    fs::create_directories(options_.state_dir);
-    if (run("sbatch --version").code != 0) {
+    if (run("sbatch --version").code != 0 || run("squeue -h -o %i -u " + core::shell_quote(user_name())).code != 0) {
       throw std::runtime_error(
           "--backend slurm: sbatch not found or not working (is SLURM installed and SLURM_CONF set?)");
     }
@@ -89,11 +80,14 @@ class SlurmBackend final : public Backend {
   bool can_start(const Job&) const override { return static_cast<int>(jobs_.size()) < options_.max_jobs; }
 
   void start(const Job& job) override {
+    fs::create_directories(options_.state_dir);
     const fs::path id_file = file(job.id, "jobid");
     if (fs::exists(id_file)) {
+      // Left by an earlier process of this study: adopt it while SLURM still has it.
+      if (!adoptable_) adoptable_ = active();
       const std::string old = trim(read_or_empty(id_file));
-      if (!old.empty() && active().count(old) != 0) {
-        jobs_[job.id] = {old, 0};
+      if (!old.empty() && adoptable_->count(old) != 0) {
+        jobs_[job.id] = {old};
         return;
       }
     }
@@ -103,64 +97,73 @@ class SlurmBackend final : public Backend {
     script += fmt::format("#SBATCH --job-name={}\n", job.name);
     script += fmt::format("#SBATCH --output={}\n", job.log.string());
     script += fmt::format("#SBATCH --ntasks={}\n", job.cores);
-    script += fmt::format("#SBATCH --time={}\n", std::max(1, static_cast<int>(std::ceil(job.time_limit_s / 60))));
+    const double minutes = std::clamp(std::ceil(job.time_limit_s / 60), 1.0, 60.0 * 24 * 365);
+    script += fmt::format("#SBATCH --time={}\n", static_cast<long>(minutes));
     if (!options_.partition.empty()) script += fmt::format("#SBATCH --partition={}\n", options_.partition);
     for (const auto& option : options_.extra) script += fmt::format("#SBATCH {}\n", option);
-    script += fmt::format("cd {}\n", shell_quote(fs::current_path().string()));
+    script += fmt::format("cd {}\n", core::shell_quote(fs::current_path().string()));
     std::string command;
     for (const auto& word : job.argv) {
       if (!command.empty()) command += ' ';
-      command += shell_quote(word);
+      command += core::shell_quote(word);
     }
     script += command + "\n";
     const std::string exit_file = file(job.id, "exit").string();
-    script +=
-        fmt::format("code=$?\necho $code > {0}.partial && mv {0}.partial {0}\nexit $code\n", shell_quote(exit_file));
+    script += fmt::format("code=$?\necho $code > {0}.partial && mv {0}.partial {0}\nexit $code\n",
+                          core::shell_quote(exit_file));
     const fs::path script_file = file(job.id, "sh");
     core::write_file_atomic(script_file, script);
 
-    const auto submitted = run("sbatch --parsable " + shell_quote(script_file.string()));
+    const auto submitted = run("sbatch --parsable " + core::shell_quote(script_file.string()));
     const std::string id = trim(submitted.text.substr(0, submitted.text.find(';')));
     if (submitted.code != 0 || id.empty() || id.find_first_not_of("0123456789_") != std::string::npos) {
       throw std::runtime_error(fmt::format("sbatch failed for {}: {}", job.name, trim(submitted.text)));
     }
     core::write_file_atomic(id_file, id + "\n");
-    jobs_[job.id] = {id, 0};
+    jobs_[job.id] = {id};
   }
 
   std::vector<Finished> poll() override {
     std::vector<Finished> done;
     // The queue is asked at most every few seconds: a real cluster's controller is shared.
-    const bool ask = Clock::now() - last_query_ > std::chrono::seconds(3);
-    std::set<std::string> queued;
-    if (ask) {
-      queued = active();
+    // A failed query (a busy controller) only means "no news this round".
+    std::optional<std::set<std::string>> queued;
+    if (Clock::now() - last_query_ > std::chrono::seconds(3)) {
       last_query_ = Clock::now();
+      try {
+        queued = active();
+      } catch (const std::runtime_error&) {
+        queued.reset();
+      }
     }
     for (auto it = jobs_.begin(); it != jobs_.end();) {
+      Tracked& job = it->second;
       const fs::path exit_file = file(it->first, "exit");
       if (fs::exists(exit_file)) {
-        Finished f{it->first, -1, {}};
         const std::string code = trim(read_or_empty(exit_file));
-        f.exit_code = code.empty() ? -1 : std::atoi(code.c_str());
-        done.push_back(std::move(f));
+        done.push_back({it->first, code.empty() ? -1 : std::atoi(code.c_str()), {}});
         it = jobs_.erase(it);
         continue;
       }
-      if (ask && queued.count(it->second.slurm_id) == 0) {
-        // Gone from the queue without an exit record: cancelled, failed to start, or killed
-        // at its time limit. Asked twice, so that a record being written is not missed.
-        if (++it->second.missing >= 2) {
-          const auto show = run("scontrol show job -o " + it->second.slurm_id);
-          std::string state = "unknown";
-          if (const auto at = show.text.find("JobState="); at != std::string::npos) {
-            state = show.text.substr(at + 9, show.text.find(' ', at) - at - 9);
+      if (queued) {
+        if (queued->count(job.slurm_id) != 0) {
+          job.gone_since.reset();
+        } else if (!job.gone_since) {
+          job.gone_since = Clock::now();
+        } else {
+          // Gone from the queue without an exit record. Cancelled, or never started: say so
+          // now. Otherwise the record may still be on its way (a shared file system's cache),
+          // so wait a minute before calling it lost.
+          const std::string state = job_state(job.slurm_id);
+          const bool never_writes = state == "CANCELLED" || state == "TIMEOUT" || state == "NODE_FAIL" ||
+                                    state == "BOOT_FAIL" || state == "DEADLINE" || state == "OUT_OF_MEMORY" ||
+                                    state == "PREEMPTED";
+          if (never_writes || Clock::now() - *job.gone_since > std::chrono::seconds(60)) {
+            done.push_back({it->first, -1,
+                            fmt::format("SLURM job {} ended without an exit record (state {})", job.slurm_id, state)});
+            it = jobs_.erase(it);
+            continue;
           }
-          done.push_back(
-              {it->first, -1,
-               fmt::format("SLURM job {} ended without an exit record (state {})", it->second.slurm_id, state)});
-          it = jobs_.erase(it);
-          continue;
         }
       }
       ++it;
@@ -185,8 +188,16 @@ class SlurmBackend final : public Backend {
  private:
   struct Tracked {
     std::string slurm_id;
-    int missing = 0;
+    std::optional<Clock::time_point> gone_since = {};  ///< first poll that did not list it
   };
+
+  // SLURM's word for a job that left the queue ("unknown" once its record is purged).
+  static std::string job_state(const std::string& slurm_id) {
+    const auto show = run("scontrol show job -o " + slurm_id);
+    const auto at = show.text.find("JobState=");
+    if (show.code != 0 || at == std::string::npos) return "unknown";
+    return show.text.substr(at + 9, show.text.find(' ', at) - at - 9);
+  }
 
   fs::path file(const std::string& id, const char* extension) const {
     return options_.state_dir / fmt::format("{}.{}", id, extension);
@@ -194,7 +205,8 @@ class SlurmBackend final : public Backend {
 
   // Ids of this user's jobs that are pending or running.
   std::set<std::string> active() const {
-    const auto out = run(fmt::format("squeue -h -o '%i %T' -u {}", shell_quote(user_name())));
+    // -a: jobs in hidden partitions too; by user, so one call covers all of them.
+    const auto out = run(fmt::format("squeue -a -h -o '%i %T' -u {}", core::shell_quote(user_name())));
     if (out.code != 0) throw std::runtime_error("squeue failed: " + trim(out.text));
     std::set<std::string> ids;
     std::istringstream lines(out.text);
@@ -211,6 +223,7 @@ class SlurmBackend final : public Backend {
 
   SlurmOptions options_;
   std::map<std::string, Tracked> jobs_;
+  std::optional<std::set<std::string>> adoptable_;  ///< the queue when this process started
   Clock::time_point last_query_ = Clock::now() - std::chrono::hours(1);
 };
 

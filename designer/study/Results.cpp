@@ -7,6 +7,7 @@
 #include <nlohmann/json.hpp>
 
 #include "designer/core/Text.hpp"
+#include "designer/study/JsonFile.hpp"
 
 namespace designer::study {
 namespace {
@@ -24,11 +25,11 @@ double number(const json& j, const char* key) {
 }
 
 std::string csv_field(const std::string& text) {
-  if (text.find_first_of(",\"\n") == std::string::npos) return text;
+  if (text.find_first_of(",\"\n\r") == std::string::npos) return text;
   std::string out = "\"";
   for (char c : text) {
     if (c == '"') out += '"';
-    out += c == '\n' ? ' ' : c;
+    out += c == '\n' || c == '\r' ? ' ' : c;
   }
   out += '"';
   return out;
@@ -40,12 +41,18 @@ std::string csv_number(double value) {
 
 }  // namespace
 
+json read_json(const fs::path& file) {
+  std::error_code ec;
+  if (!fs::exists(file, ec)) return nullptr;
+  json j = json::parse(core::read_text_file(file, "record"), nullptr, false);
+  return j.is_discarded() || !j.is_object() ? json(nullptr) : j;
+}
+
 Outcome read_outcome(const Plan& p, const Evaluation& e) {
   Outcome o;
   if (!e.run_folder.empty()) {
-    const fs::path metrics = p.out / e.run_folder / "metrics.json";
-    if (fs::exists(metrics)) {
-      const json m = json::parse(core::read_text_file(metrics, "metrics"));
+    const json m = read_json(p.out / e.run_folder / "metrics.json");
+    if (!m.is_null()) {
       o.status = m.value("status", "failed");
       o.reason = m.value("reason", "");
       o.m_rev_g = number(m, "m_rev_g");
@@ -61,9 +68,7 @@ Outcome read_outcome(const Plan& p, const Evaluation& e) {
       return o;
     }
   }
-  const fs::path failure = failure_file(p, e);
-  if (fs::exists(failure)) {
-    const json f = json::parse(core::read_text_file(failure, "failure record"));
+  if (const json f = read_json(failure_file(p, e)); !f.is_null()) {
     o.status = "failed";
     o.reason = f.value("reason", "");
   }
@@ -114,11 +119,11 @@ std::string evaluations_csv(const Plan& p, const std::vector<Row>& rows) {
     const auto& o = row.outcome;
     out += csv_field(e.point_label);
     for (double value : e.axis_values) out += fmt::format(",{}", core::format_number(value));
-    out += fmt::format(",{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n", e.material, e.polymer, e.form, p.shape,
-                       p.fidelity, core::format_number(p.rpm), p.seed, o.status, csv_number(o.m_rev_g),
-                       csv_number(o.m_rev_ci_g), csv_number(o.mass_flow_kg_h), csv_number(o.eta),
-                       csv_number(o.revolutions), csv_number(row.r), csv_number(row.r_ci), csv_field(o.reason),
-                       e.run_folder.string());
+    out += fmt::format(",{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n", csv_field(e.material),
+                       csv_field(e.polymer), csv_field(e.form), p.shape, p.fidelity, core::format_number(p.rpm), p.seed,
+                       o.status, csv_number(o.m_rev_g), csv_number(o.m_rev_ci_g), csv_number(o.mass_flow_kg_h),
+                       csv_number(o.eta), csv_number(o.revolutions), csv_number(row.r), csv_number(row.r_ci),
+                       csv_field(o.reason), csv_field(e.run_folder.string()));
   }
   return out;
 }
@@ -161,14 +166,17 @@ std::vector<Crossing> r_crossings(const Plan& p, const std::vector<Row>& rows) {
 std::optional<size_t> best_point(const std::vector<Row>& rows) {
   std::optional<size_t> best;
   double best_distance = INFINITY, best_virgin = -INFINITY;
-  std::map<size_t, double> virgin;
+  std::map<std::pair<size_t, std::string>, double> virgin;
   for (const auto& row : rows) {
-    if (row.evaluation.form == "virgin" && row.outcome.has_value()) virgin[row.evaluation.point] = row.outcome.m_rev_g;
+    if (row.evaluation.form == "virgin" && row.outcome.has_value()) {
+      virgin[{row.evaluation.point, row.evaluation.polymer}] = row.outcome.m_rev_g;
+    }
   }
   for (const auto& row : rows) {
     if (!std::isfinite(row.r)) continue;
     const double distance = std::abs(row.r - 1);
-    const double v = virgin.count(row.evaluation.point) ? virgin[row.evaluation.point] : 0;
+    const auto key = std::make_pair(row.evaluation.point, row.evaluation.polymer);
+    const double v = virgin.count(key) ? virgin[key] : 0;
     if (distance < best_distance || (distance == best_distance && v > best_virgin)) {
       best = row.evaluation.point;
       best_distance = distance;

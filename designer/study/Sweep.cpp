@@ -16,6 +16,7 @@
 #include "designer/core/Interrupt.hpp"
 #include "designer/core/Text.hpp"
 #include "designer/params/Parameters.hpp"
+#include "designer/study/JsonFile.hpp"
 #include "designer/study/Results.hpp"
 
 namespace designer::study {
@@ -137,6 +138,7 @@ Plan plan_sweep(const SweepSetup& s, const Say& say) {
   const auto settings = conveying::settings_for(s.fidelity);
   const auto points = params::design_points(s.study);
   for (size_t i = 0; i < points.size(); ++i) {
+    if (core::interrupted()) throw core::Interrupted{};
     // The job reads its design from this file: planning from the same file keeps the
     // sweep's and the job's idea of the run folder identical.
     params::Study one = s.study;
@@ -148,8 +150,13 @@ Plan plan_sweep(const SweepSetup& s, const Say& say) {
     if (!fs::exists(s.out / point_file)) core::write_file_atomic(s.out / point_file, text);
     const auto spec = params::load_study(s.out / point_file).geometry;
 
-    std::vector<double> axis_values;
-    for (const auto& axis : s.study.sweep) axis_values.push_back(params::find_parameter(axis.key)->get(spec));
+    // The grid's own values (last axis fastest), not the spec's: degrees -> radians -> degrees
+    // does not round-trip (7.5 would come back as 7.499999999999999).
+    std::vector<double> axis_values(s.study.sweep.size());
+    for (size_t a = s.study.sweep.size(), rest = i; a-- > 0;) {
+      axis_values[a] = s.study.sweep[a].values[rest % s.study.sweep[a].values.size()];
+      rest /= s.study.sweep[a].values.size();
+    }
     if (say) say(fmt::format("design point {}/{} ({}): meshes", i + 1, points.size(), points[i].label));
     for (const auto& material : s.materials) {
       Evaluation e;
@@ -188,7 +195,10 @@ Plan load_plan(const fs::path& out) {
   if (!fs::exists(file)) {
     throw core::InputError(out.string(), "is not a sweep's results folder (no sweep.json; run designer sweep first)");
   }
-  const json j = json::parse(core::read_text_file(file, "sweep plan"));
+  const json j = read_json(file);
+  if (j.is_null() || !j.contains("evaluations")) {
+    throw core::InputError(file.string(), "is damaged (not a sweep plan): run the sweep command again to rewrite it");
+  }
   Plan p;
   p.out = out;
   p.study_name = j.at("study");
@@ -222,12 +232,16 @@ Plan load_plan(const fs::path& out) {
   return p;
 }
 
+std::string job_key(const Evaluation& e) {
+  return e.run_folder.empty() ? e.id : e.run_folder.filename().string();
+}
+
 jobs::Job evaluation_job(const Plan& p, const Evaluation& e) {
   const fs::path out = fs::absolute(p.out);
   jobs::Job job;
-  job.id = e.id;
-  job.name = fmt::format("designer-{}", e.id.substr(0, 8));
-  job.log = out / "logs" / (e.id + ".log");
+  job.id = job_key(e);
+  job.name = fmt::format("designer-{}", job.id.substr(0, 8));
+  job.log = out / "logs" / (job.id + ".log");
   job.cores = p.ranks;
   job.time_limit_s = p.timeout_s + 600;  // the scheduler's limit stays above designer's own
   job.argv = {p.designer,   "simulate",
@@ -247,6 +261,7 @@ jobs::Job evaluation_job(const Plan& p, const Evaluation& e) {
 SweepSummary run_sweep(const Plan& p, jobs::Backend& backend, const Say& say) {
   const auto start = Clock::now();
   const auto since = [&](Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); };
+  const fs::path out = fs::absolute(p.out);
   SweepSummary summary;
   summary.total = p.evaluations.size();
 
@@ -267,7 +282,12 @@ SweepSummary run_sweep(const Plan& p, jobs::Backend& backend, const Say& say) {
                     waiting.size(), backend.name()));
   }
 
-  std::map<std::string, std::pair<const Evaluation*, Clock::time_point>> running;
+  struct Running {
+    std::vector<const Evaluation*> evaluations;  // more than one when they share a run folder
+    Clock::time_point started;
+    fs::file_time_type started_file_clock;
+  };
+  std::map<std::string, Running> running;  // by job key (the run folder)
   std::vector<double> durations;
   std::string latest;
   auto last_progress_line = Clock::now();
@@ -282,60 +302,83 @@ SweepSummary run_sweep(const Plan& p, jobs::Backend& backend, const Say& say) {
     say(fmt::format("[{}] {}/{} finished, {} running, {} failed, {} waiting; ETA {}{}", minutes(since(start)), done,
                     summary.total, running.size(), summary.failed, waiting.size(), eta,
                     latest.empty() ? "" : "; latest: " + latest));
-    for (const auto& [id, job] : running) {
-      say(fmt::format("    running {}: {}", describe(*job.first),
-                      last_progress(fs::absolute(p.out) / "logs" / (id + ".log"))));
+    for (const auto& [key, job] : running) {
+      say(fmt::format("    running {}: {}", describe(*job.evaluations.front()),
+                      last_progress(out / "logs" / (key + ".log"))));
     }
     last_progress_line = Clock::now();
   };
+  const auto interrupt = [&] {
+    const std::string note = backend.stop_all();
+    write_evaluations_csv(p, table(p));
+    if (say && !note.empty()) say(note);
+    throw core::Interrupted{};
+  };
 
   while (!waiting.empty() || backend.running() > 0) {
-    if (core::interrupted()) {
-      const std::string note = backend.stop_all();
-      write_evaluations_csv(p, table(p));
-      if (say && !note.empty()) say(note);
-      throw core::Interrupted{};
-    }
-    bool changed = false;
-    while (!waiting.empty()) {
-      const auto job = evaluation_job(p, *waiting.front());
-      if (!backend.can_start(job)) break;
-      backend.start(job);
-      running[job.id] = {waiting.front(), Clock::now()};
-      waiting.erase(waiting.begin());
-    }
-    for (const auto& finished : backend.poll()) {
-      const auto it = running.find(finished.id);
-      if (it == running.end()) continue;
-      const Evaluation& e = *it->second.first;
-      durations.push_back(since(it->second.second));
-      running.erase(it);
-      Outcome o = read_outcome(p, e);
-      if (o.finished()) {
-        clear_failure(p, e);
-        ++summary.ran;
-      } else {
-        // No result: the engine failed (its reason is in the .failed folder's metrics), the
-        // job died, or designer refused. The sweep records why and goes on.
-        std::string reason = finished.message;
-        const fs::path failed_metrics = fs::absolute(p.out) / (e.run_folder.string() + ".failed") / "metrics.json";
-        if (fs::exists(failed_metrics)) {
-          const json m = json::parse(core::read_text_file(failed_metrics, "metrics"));
-          reason = fmt::format("{}: {}", m.value("status", "failed"), m.value("reason", ""));
-        } else if (reason.empty()) {
-          reason = fmt::format("exit code {}: {}", finished.exit_code,
-                               log_tail(fs::absolute(p.out) / "logs" / (e.id + ".log")));
+    if (core::interrupted()) interrupt();
+    try {
+      for (auto it = waiting.begin(); it != waiting.end();) {
+        const Evaluation& e = **it;
+        const std::string key = job_key(e);
+        if (const auto same = running.find(key); same != running.end()) {
+          // Another evaluation runs the same case (an axis the fidelity's section hides, say):
+          // this one takes its result instead of racing it for the folder.
+          same->second.evaluations.push_back(&e);
+          it = waiting.erase(it);
+          continue;
         }
-        record_failure(p, e, reason);
-        o = read_outcome(p, e);
-        ++summary.failed;
+        if (read_outcome(p, e).finished()) {  // finished meanwhile by an evaluation of the same case
+          ++summary.ran;
+          it = waiting.erase(it);
+          continue;
+        }
+        const auto job = evaluation_job(p, e);
+        if (!backend.can_start(job)) break;
+        backend.start(job);
+        running[key] = {{&e}, Clock::now(), fs::file_time_type::clock::now()};
+        it = waiting.erase(it);
       }
-      latest = fmt::format("{} {}", describe(e), value_text(o));
-      if (say) say(fmt::format("finished {} in {}: {}", describe(e), minutes(durations.back()), value_text(o)));
-      write_evaluations_csv(p, table(p));
-      changed = true;
+      for (const auto& finished : backend.poll()) {
+        const auto it = running.find(finished.id);
+        if (it == running.end()) continue;
+        const Running job = it->second;
+        running.erase(it);
+        durations.push_back(since(job.started));
+        for (const Evaluation* e : job.evaluations) {
+          Outcome o = read_outcome(p, *e);
+          if (o.finished()) {
+            clear_failure(p, *e);
+            ++summary.ran;
+          } else {
+            // No result: the engine failed (its reason is in this attempt's .failed folder),
+            // the job died, or designer refused. The sweep records why and goes on.
+            std::string reason = finished.message;
+            const fs::path failed_metrics = out / (e->run_folder.string() + ".failed") / "metrics.json";
+            std::error_code ec;
+            const json m = read_json(failed_metrics);
+            if (!m.is_null() && fs::last_write_time(failed_metrics, ec) >= job.started_file_clock && !ec) {
+              reason = fmt::format("{}: {}", m.value("status", "failed"), m.value("reason", ""));
+            } else if (reason.empty()) {
+              reason =
+                  fmt::format("exit code {}: {}", finished.exit_code, log_tail(out / "logs" / (finished.id + ".log")));
+            }
+            record_failure(p, *e, reason);
+            o = read_outcome(p, *e);
+            ++summary.failed;
+          }
+          latest = fmt::format("{} {}", describe(*e), value_text(o));
+          if (say) say(fmt::format("finished {} in {}: {}", describe(*e), minutes(durations.back()), value_text(o)));
+        }
+        write_evaluations_csv(p, table(p));
+        if (say) progress();
+      }
+    } catch (const std::runtime_error&) {
+      // A scheduler command cut short by Ctrl-C is the interruption, not a failure.
+      if (core::interrupted()) interrupt();
+      throw;
     }
-    if (say && (changed || since(last_progress_line) > 30)) progress();
+    if (say && since(last_progress_line) > 30) progress();
     std::this_thread::sleep_for(std::chrono::milliseconds(250));
   }
   summary.wall_s = since(start);

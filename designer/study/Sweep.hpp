@@ -84,6 +84,10 @@ struct SweepSummary {
 /// stopped; finished ones are kept).
 SweepSummary run_sweep(const Plan& plan, jobs::Backend& backend, const Say& say);
 
+/// The key of an evaluation's job, log (logs/<key>.log) and SLURM files: its run folder's
+/// name, so that evaluations of the same case share one job whatever their labels.
+[[nodiscard]] std::string job_key(const Evaluation& evaluation);
+
 /// The `designer simulate` job of one evaluation.
 [[nodiscard]] jobs::Job evaluation_job(const Plan& plan, const Evaluation& evaluation);
 

@@ -19,6 +19,7 @@
 #include "designer/report/HalfSectionDrawing.hpp"
 #include "designer/report/LinePlot.hpp"
 #include "designer/report/Svg.hpp"
+#include "designer/study/JsonFile.hpp"
 #include "designer/study/Results.hpp"
 
 namespace designer::study {
@@ -173,9 +174,11 @@ std::string deviation_map(const Plan& p, const std::vector<Row>& rows, const std
   for (const auto& row : rows) {
     const auto& e = row.evaluation;
     if (e.form != "regrind" || e.polymer != polymer || !std::isfinite(row.r)) continue;
-    const auto ix = std::distance(spec.x.begin(), std::find(spec.x.begin(), spec.x.end(), e.axis_values[0]));
-    const auto iy = std::distance(spec.y.begin(), std::find(spec.y.begin(), spec.y.end(), e.axis_values[1]));
-    spec.value[static_cast<size_t>(iy)][static_cast<size_t>(ix)] = std::abs(row.r - 1);
+    const auto ix = std::find(spec.x.begin(), spec.x.end(), e.axis_values[0]);
+    const auto iy = std::find(spec.y.begin(), spec.y.end(), e.axis_values[1]);
+    if (ix == spec.x.end() || iy == spec.y.end()) continue;  // a plan from another grid
+    spec.value[static_cast<size_t>(iy - spec.y.begin())][static_cast<size_t>(ix - spec.x.begin())] =
+        std::abs(row.r - 1);
   }
   return report::heat_map(spec);
 }
@@ -197,11 +200,13 @@ bool print_pdf(const fs::path& html, const fs::path& pdf) {
     const std::string probe = fmt::format("command -v {} >/dev/null 2>&1", browser);
     if (std::system(probe.c_str()) != 0) continue;
     const fs::path profile = pdf.parent_path() / ".chromium-profile";
+    // A hung browser must not hold the sweep (and its lock) forever: 120 s is ample for a page.
     const std::string command = fmt::format(
-        "{} --headless --no-sandbox --disable-gpu --disable-quic --no-first-run --disable-background-networking "
-        "--disable-component-update --disable-sync --user-data-dir='{}' --no-pdf-header-footer --print-to-pdf='{}' "
-        "'file://{}' >/dev/null 2>&1",
-        browser, profile.string(), pdf.string(), fs::absolute(html).string());
+        "timeout 120 {} --headless --no-sandbox --disable-gpu --disable-quic --no-first-run "
+        "--disable-background-networking --disable-component-update --disable-sync --user-data-dir={} "
+        "--no-pdf-header-footer --print-to-pdf={} {} >/dev/null 2>&1",
+        browser, core::shell_quote(profile.string()), core::shell_quote(pdf.string()),
+        core::shell_quote("file://" + fs::absolute(html).string()));
     const int status = std::system(command.c_str());
     std::error_code ignored;
     fs::remove_all(profile, ignored);
@@ -252,10 +257,9 @@ ReportFiles write_sweep_report(const Plan& p, const Say& say, bool want_pdf) {
     if (!o.has_value() && o.status != "pending") ++failed;
     if (std::isfinite(o.engine_wall_s)) engine_s += o.engine_wall_s;
     if (std::isfinite(o.total_wall_s)) wall_s += o.total_wall_s;
-    const fs::path provenance = p.out / row.evaluation.run_folder / "provenance.json";
-    if (engine_version == "unknown" && !row.evaluation.run_folder.empty() && fs::exists(provenance)) {
-      const json j = json::parse(core::read_text_file(provenance, "provenance"));
-      engine_version = j.at("engine").value("version", "unknown");
+    if (engine_version == "unknown" && !row.evaluation.run_folder.empty()) {
+      const json j = read_json(p.out / row.evaluation.run_folder / "provenance.json");
+      if (!j.is_null() && j.contains("engine")) engine_version = j.at("engine").value("version", "unknown");
     }
   }
 

@@ -10,8 +10,9 @@ set -uo pipefail
 designer=$1
 source_dir=$2
 source "$(dirname "$0")/../lib.sh"
-args=(sweep --study "$source_dir/sweeps/default.toml" --set barrel.d_z_max_mm=38 --phi 8,12 --fidelity smoke
-      --jobs 2 --ranks 1)
+# Two axes (the groove count with one value) so that the report draws its |R - 1| map too.
+args=(sweep --study "$source_dir/sweeps/default.toml" --set barrel.d_z_max_mm=38 --phi 8,12 --grooves 8
+      --fidelity smoke --jobs 2 --ranks 1)
 
 # --- bad input: exit 2, the parameter named, nothing written ---------------------------------
 bad() {
@@ -26,7 +27,9 @@ bad() {
 bad "range syntax" "--phi" --phi 5:x
 bad "range order" "the end must be >= the start" --phi 15:5
 bad "value out of range" "barrel.phi_z_deg" --phi 5,95
-bad "too many jobs" "--jobs" --jobs 3
+bad "too many jobs" "--jobs" --jobs $(($(nproc) + 1))
+bad "a value twice" "listed twice" --phi 8,8
+bad "partition without SLURM" "--partition" --partition debug
 bad "unknown material" "--materials" --materials pe-hd-virgin,nylon
 bad "unknown backend" "--backend" --backend pbs
 
@@ -52,7 +55,7 @@ for point, pair in by.items():
 PY
 grep -q "finished, .* running, .* failed, .* waiting; ETA" "$work/ref.txt" && grep -q "report: " "$work/ref.txt" &&
   pass "progress lines with ETA, and where the report is" || fail "progress display"
-for f in study.toml sweep.json report/index.html report/figures/m_rev.svg report/figures/R.svg \
+for f in study.toml sweep.json report/index.html report/figures/m_rev.svg report/figures/R.svg report/figures/deviation_pe-hd.svg \
          report/best/cad/barrel.step report/best/meshes/screw.stl; do
   [[ -s "$ref/$f" ]] || { fail "missing $f"; missing=1; }
 done
@@ -82,21 +85,32 @@ status=$?
 [[ $status -eq 2 ]] && grep -q "being written by pid $pid" "$work/locked.txt" &&
   pass "a second sweep of the same folder is locked out (exit 2, names the holder)" ||
   { fail "lock (exit $status)"; cat "$work/locked.txt"; }
-delay=$((5 + RANDOM % 110))
+# At a random moment after the first evaluation has finished (so that there is something
+# to re-use) and, most likely, while others run.
+for _ in $(seq 300); do
+  [[ -n $(ls "$killed"/runs/*/metrics.json 2>/dev/null) ]] && break
+  sleep 1
+done
+first=$(ls "$killed"/runs/*/metrics.json 2>/dev/null | head -1)
+first_stamp=$(stat -c %Y "$first" 2>/dev/null)
+delay=$((RANDOM % 20))
 sleep "$delay"
 kill -9 "$pid" 2>/dev/null
 wait "$pid" 2>/dev/null
 sleep 1
-orphans=0
+orphans=$(pgrep -fc "simulate .*--out $killed" || true)
 for p in $(pgrep -f liggghts-designer); do
   [[ $(readlink "/proc/$p/cwd" 2>/dev/null) == "$killed"* ]] && orphans=$((orphans + 1))
 done
-[[ $orphans -eq 0 ]] && pass "kill -9 of the sweep leaves no engine running" || fail "$orphans engines outlive the sweep"
+[[ $orphans -eq 0 ]] && pass "kill -9 of the sweep leaves no designer simulate and no engine running" ||
+  fail "$orphans processes outlive the sweep"
 "$designer" "${args[@]}" --out "$killed" --no-report > "$work/resumed.txt" 2>&1
 status=$?
-cmp -s "$ref/evaluations.csv" "$killed/evaluations.csv" && [[ $status -eq 0 ]] &&
-  pass "killed after $((delay + 3)) s and run again: the same evaluations.csv ($(grep -m1 -o '[0-9]* finished before' "$work/resumed.txt"))" ||
-  { fail "resume after kill at $((delay + 3)) s (exit $status)"; diff "$ref/evaluations.csv" "$killed/evaluations.csv"; cat "$work/resumed.txt"; }
+before=$(grep -m1 -o '[0-9]* finished before' "$work/resumed.txt" | cut -d' ' -f1)
+cmp -s "$ref/evaluations.csv" "$killed/evaluations.csv" && [[ $status -eq 0 ]] && ((before >= 1)) &&
+  [[ $(stat -c %Y "$first") == "$first_stamp" ]] &&
+  pass "killed ${delay} s after the first result and run again: the same evaluations.csv ($before re-used, not re-run)" ||
+  { fail "resume after kill (exit $status, $before re-used)"; diff "$ref/evaluations.csv" "$killed/evaluations.csv"; cat "$work/resumed.txt"; }
 
 # --- a failed evaluation is recorded and the sweep goes on ---------------------------------
 # Fault injection: an engine wrapper that fails the regrind case and runs the real engine for
@@ -119,18 +133,26 @@ assert rows["pe-hd-virgin"]["status"] == "ok", rows
 PY
   pass "a failed evaluation is recorded with its reason, the next one runs, the report lists it (exit 3)" ||
   { fail "failure handling (exit $status)"; cat "$work/flaky.txt"; cat "$work/flaky/evaluations.csv"; }
+# Run again with the real engine: only the failed evaluation runs, and its record goes.
+"$designer" "${args[@]}" --phi 8 --materials pe-hd-regrind,pe-hd-virgin --jobs 1 --out "$work/flaky" --no-report \
+  > "$work/retry.txt" 2>&1
+status=$?
+[[ $status -eq 0 ]] && grep -q "1 finished before, 1 to run" "$work/retry.txt" &&
+  [[ -z $(ls "$work/flaky/failures" 2>/dev/null) ]] && [[ $(grep -c ',ok,' "$work/flaky/evaluations.csv") -eq 2 ]] &&
+  pass "run again, the failed evaluation (only) is tried again and its failure record is cleared" ||
+  { fail "retry of a failed evaluation (exit $status)"; cat "$work/retry.txt"; }
 
 # --- the report in a real browser -----------------------------------------------------------
 browser=$(command -v chromium || command -v chromium-browser || true)
 if [[ -n $browser ]]; then
   # A copy of the page with a probe that measures every figure after layout.
-  sed 's|</body>|<script>const s=[...document.querySelectorAll("svg")];document.title="figures "+s.length+" drawn "+s.filter(e=>e.getBoundingClientRect().width>200\&\&e.querySelectorAll("polyline,rect,line").length>5).length;</script></body>|' \
+  sed 's|</body>|<script>const s=[...document.querySelectorAll("svg")];document.title="figures "+s.length+" drawn "+s.filter(e=>e.getBoundingClientRect().width>200\&\&e.querySelectorAll("polyline,rect").length>=4).length;</script></body>|' \
     "$ref/report/index.html" > "$ref/report/probe.html"
   flags=(--headless --no-sandbox --disable-gpu --disable-quic --no-first-run --disable-background-networking
          --disable-component-update --disable-sync --user-data-dir="$work/chromium")
   "$browser" "${flags[@]}" --dump-dom "file://$ref/report/probe.html" > "$work/dom.html" 2>/dev/null
   title=$(grep -o '<title>[^<]*</title>' "$work/dom.html")
-  [[ $title =~ figures\ ([0-9]+)\ drawn\ ([0-9]+) ]] && (( BASH_REMATCH[1] >= 4 && BASH_REMATCH[1] == BASH_REMATCH[2] )) &&
+  [[ $title =~ figures\ ([0-9]+)\ drawn\ ([0-9]+) ]] && (( BASH_REMATCH[1] >= 5 && BASH_REMATCH[1] == BASH_REMATCH[2] )) &&
     pass "headless Chromium renders the report: $title" || fail "report in Chromium: '$title'"
   "$browser" "${flags[@]}" --screenshot="$work/report.png" --window-size=1200,2400 "file://$ref/report/index.html" \
     > /dev/null 2>&1

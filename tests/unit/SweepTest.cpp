@@ -14,6 +14,7 @@
 #include "designer/core/Text.hpp"
 #include "designer/jobs/Jobs.hpp"
 #include "designer/params/Study.hpp"
+#include "designer/report/LinePlot.hpp"
 #include "designer/study/Results.hpp"
 #include "designer/study/StudyLock.hpp"
 
@@ -81,8 +82,10 @@ TEST(SweepResults, CrossingOfOneWithItsUncertainty) {
   ASSERT_EQ(crossings.size(), 1u);
   // R = 1.05 at 10 and 0.9 at 15: 1 is reached a third of the way.
   EXPECT_NEAR(crossings[0].x, 10 + 5.0 / 3, 1e-9);
-  EXPECT_GT(crossings[0].half_width, 0);
-  EXPECT_LT(crossings[0].half_width, 5);
+  // Linear error propagation of x* = x1 + (1 - R1)/(R2 - R1) (x2 - x1), by hand.
+  const double r1 = 1.05, r2 = 0.9, ci1 = r1 * std::hypot(0.2 / 10.5, 0.2 / 10),
+               ci2 = r2 * std::hypot(0.2 / 9, 0.2 / 10);
+  EXPECT_NEAR(crossings[0].half_width, 5 / ((r2 - r1) * (r2 - r1)) * std::hypot((1 - r2) * ci1, (1 - r1) * ci2), 1e-9);
   // Wider intervals of m_rev widen the crossing's interval.
   TempDir wide;
   const auto noisy = plan_with(wide.path, {12, 10.5, 9}, {0.6, 0.6, 0.6});
@@ -184,8 +187,9 @@ TEST(LocalJobs, RunsWithinTheCoreBudgetAndReportsExitCodes) {
     for (const auto& f : backend->poll()) codes[f.id] = f.exit_code;
     std::this_thread::sleep_for(std::chrono::milliseconds(50));
   }
-  EXPECT_EQ(codes["a"], 0);
-  EXPECT_EQ(codes["b"], 3);
+  ASSERT_EQ(codes.size(), 2u);
+  EXPECT_EQ(codes.at("a"), 0);
+  EXPECT_EQ(codes.at("b"), 3);
   EXPECT_EQ(core::read_text_file(dir.path / "a.log", "log"), "hello\n");
   EXPECT_EQ(backend->running(), 0u);
   // A job that needs more cores than are free waits.
@@ -195,6 +199,47 @@ TEST(LocalJobs, RunsWithinTheCoreBudgetAndReportsExitCodes) {
   backend->start(job("long", "sleep 30", 1));
   EXPECT_NE(backend->stop_all().find("stopped"), std::string::npos);
   EXPECT_EQ(backend->running(), 0u);
+}
+
+}  // namespace
+
+namespace {
+
+TEST(Plots, ErrorBarsTickLabelsAndHeatMap) {
+  using namespace designer::report;
+  PlotSpec spec;
+  spec.x_label = "phi";
+  spec.y_label = "R";
+  spec.zero_based = false;
+  Series s{"R", {5, 10, 15}, {1.3, 1.1, 0.95}, "#d62728"};
+  s.y_err = {0.05, 0.05, 0.05};
+  spec.series.push_back(s);
+  const std::string svg = line_plot(spec);
+  // Error bars are the lines in the series colour at width 1.2: three bars, two caps each.
+  const auto bars = [](const std::string& text) {
+    size_t n = 0;
+    for (size_t at = text.find("stroke:#d62728;stroke-width:1.2"); at != std::string::npos;
+         at = text.find("stroke:#d62728;stroke-width:1.2", at + 1)) {
+      ++n;
+    }
+    return n;
+  };
+  PlotSpec bare = spec;
+  bare.series[0].y_err.clear();
+  EXPECT_EQ(bars(svg), 9u);
+  EXPECT_EQ(bars(line_plot(bare)), 0u);
+  EXPECT_EQ(svg.find("00000000"), std::string::npos) << "tick labels carry rounding noise";
+  EXPECT_NE(svg.find(">1.1<"), std::string::npos) << "ticks at the spacing's decimals";
+  EXPECT_NE(svg.find(">0.9<"), std::string::npos) << "the axis covers the lower bar";
+
+  HeatMapSpec map;
+  map.x = {5, 10};
+  map.y = {38, 50};
+  map.value = {{0.2, NAN}, {0.05, 0.4}};
+  const std::string cells = heat_map(map);
+  EXPECT_NE(cells.find(">0.050<"), std::string::npos);
+  EXPECT_NE(cells.find(">no value<"), std::string::npos);
+  EXPECT_NE(cells.find(">38<"), std::string::npos);
 }
 
 }  // namespace
