@@ -53,7 +53,9 @@ Outcome read_outcome(const Plan& p, const Evaluation& e) {
   if (!e.run_folder.empty()) {
     const json m = read_json(p.out / e.run_folder / "metrics.json");
     if (!m.is_null()) {
+      // designer simulate writes "not steady", "lost atoms": one word each here (and in the CSV).
       o.status = m.value("status", "failed");
+      std::replace(o.status.begin(), o.status.end(), ' ', '_');
       o.reason = m.value("reason", "");
       o.m_rev_g = number(m, "m_rev_g");
       o.m_rev_ci_g = number(m, "m_rev_ci95_g");

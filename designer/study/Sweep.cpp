@@ -271,6 +271,7 @@ SweepSummary run_sweep(const Plan& p, jobs::Backend& backend, const Say& say) {
       record_failure(p, e, e.plan_failure);
       ++summary.failed;
     } else if (read_outcome(p, e).finished()) {
+      clear_failure(p, e);  // a record left by an older version or an earlier attempt
       ++summary.finished_before;
     } else {
       waiting.push_back(&e);

@@ -103,8 +103,8 @@ TEST(SweepResults, NoCrossingWhenRStaysAboveOne) {
 TEST(SweepResults, PendingFailedAndNotSteadyRows) {
   TempDir dir;
   auto plan = plan_with(dir.path, {12, 10.5, 9}, {0.2, 0.2, 0.2});
-  fs::remove_all(dir.path / plan.evaluations[5].run_folder);  // not run yet
-  write_metrics(dir.path / plan.evaluations[3].run_folder, "not_steady", 0, 0);
+  fs::remove_all(dir.path / plan.evaluations[5].run_folder);                     // not run yet
+  write_metrics(dir.path / plan.evaluations[3].run_folder, "not steady", 0, 0);  // as designer simulate writes it
   auto rows = study::table(plan);
   EXPECT_EQ(rows[5].outcome.status, "pending");
   EXPECT_FALSE(rows[5].outcome.finished());
