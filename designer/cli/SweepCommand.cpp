@@ -324,16 +324,18 @@ Runner add_sweep_command(CLI::App& app) {
                  "\ndesigner: interrupted; finished evaluations are kept. Run the same command again to go on.\n");
       return 130;
     }
-    fmt::print("sweep done in {:.0f} s: {} evaluations, {} finished before, {} ran, {} without a result\n",
-               summary.wall_s, summary.total, summary.finished_before, summary.ran, summary.failed);
     const auto rows = study::table(plan);
+    size_t without = 0;
+    for (const auto& row : rows) without += row.outcome.has_value() ? 0 : 1;
+    fmt::print(
+        "sweep done in {:.0f} s: {} evaluations ({} finished before, {} ran now, {} failed now), {} without a "
+        "value\n",
+        summary.wall_s, summary.total, summary.finished_before, summary.ran, summary.failed, without);
     for (const auto& c : study::r_crossings(plan, rows)) {
       fmt::print("R = 1 for {} at {} = {:.2f} ± {:.2f} (95 %)\n", c.polymer, plan.axes[0].key, c.x, c.half_width);
     }
     fmt::print("table: {}\n", (setup.out / "evaluations.csv").string());
     if (!args->no_report) (void)study::write_sweep_report(plan, say_line);
-    size_t without = 0;
-    for (const auto& row : rows) without += row.outcome.has_value() ? 0 : 1;
     return without == 0 ? 0 : static_cast<int>(core::ExitCode::design_failed);
   };
 }
