@@ -125,6 +125,8 @@ Runner add_sweep_command(CLI::App& app) {
   auto* command = app.add_subcommand(
       "sweep", "a parameter study: m_rev of virgin and regrind over a grid of designs, R, and a report");
   auto args = std::make_shared<SweepArgs>();
+  // A flag given twice counts once, the last time (a script can append an override).
+  command->option_defaults()->multi_option_policy(CLI::MultiOptionPolicy::TakeLast);
   command->add_option("--study", args->study_file,
                       "study file (TOML); default: the built-in default study, identical to sweeps/default.toml");
   const std::string ranges = " (a:b = 5 points, a:b:step, a:b@n, or x,y,z; the last one given counts)";
@@ -132,9 +134,11 @@ Runner add_sweep_command(CLI::App& app) {
       ->take_last();
   command->add_option("--dz-max", args->dz_max, "sweep barrel.d_z_max_mm, the filling-zone diameter in mm" + ranges)
       ->take_last();
-  command->add_option("--grooves", args->grooves, "sweep barrel.grooves.count" + ranges)->take_last();
-  command->add_option("--vary", args->vary, "sweep any parameter: --vary screw.pitch_mm=30:40:5 (repeatable)");
-  command->add_option("--set", args->set, "fix any parameter: --set screw.pitch_mm=30 (see designer params)");
+  command->add_option("--grooves", args->grooves, "sweep barrel.grooves.count" + ranges);
+  command->add_option("--vary", args->vary, "sweep any parameter: --vary screw.pitch_mm=30:40:5 (repeatable)")
+      ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
+  command->add_option("--set", args->set, "fix any parameter: --set screw.pitch_mm=30 (see designer params)")
+      ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
   command->add_option("--materials", args->materials,
                       "materials to evaluate at every design point, comma-separated (default: the study's, "
                       "pe-hd-virgin,pe-hd-regrind)");

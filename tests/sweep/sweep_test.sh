@@ -115,7 +115,7 @@ cmp -s "$ref/evaluations.csv" "$killed/evaluations.csv" && [[ $status -eq 0 ]] &
 # --- a failed evaluation is recorded and the sweep goes on ---------------------------------
 # Fault injection: an engine wrapper that fails the regrind case and runs the real engine for
 # everything else (the evaluation after the failure is a real run).
-engine=${DESIGNER_LIGGGHTS:-$(dirname "$designer")/liggghts-designer}
+engine=$(realpath "${DESIGNER_LIGGGHTS:-$(dirname "$designer")/liggghts-designer}")
 cat > "$work/flaky-engine" <<SH
 #!/bin/sh
 if grep -q regrind materials.in 2>/dev/null; then echo "ERROR: injected failure for the test (x.cpp:1)"; exit 1; fi
