@@ -6,10 +6,10 @@ include(GoogleTest)
 add_executable(designer_unit_tests
   unit/ParamsTest.cpp unit/RangeTest.cpp unit/ClosedFormTest.cpp unit/MeshTest.cpp unit/WorkersTest.cpp unit/EngineTest.cpp unit/ContactTest.cpp
   unit/MaterialsTest.cpp unit/OptimizeTest.cpp unit/CalibrationCurveTest.cpp unit/DemCaseTest.cpp
-  unit/SteadyStateTest.cpp unit/ConveyingTest.cpp unit/SweepTest.cpp)
+  unit/SteadyStateTest.cpp unit/ConveyingTest.cpp unit/SweepTest.cpp unit/EstimateTest.cpp unit/OptimizeDesignTest.cpp)
 target_link_libraries(designer_unit_tests PRIVATE designer::params designer::geometry designer::mesh
                                                   designer::dem designer::contact designer::core designer::materials
-                                                  designer::optimize designer::calibrate designer::metrics designer::conveying designer::study designer::jobs designer::report
+                                                  designer::optimize designer::calibrate designer::metrics designer::conveying designer::study designer::jobs designer::report designer::estimate
                                                   GTest::gtest_main)
 target_compile_definitions(designer_unit_tests PRIVATE DESIGNER_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 gtest_discover_tests(designer_unit_tests TEST_PREFIX "unit.")
@@ -52,6 +52,11 @@ set_tests_properties(conveying PROPERTIES PROCESSORS 2)
 # (checked in headless Chromium).
 add_test(NAME sweep COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/sweep/sweep_test.sh $<TARGET_FILE:designer> ${PROJECT_SOURCE_DIR})
 set_tests_properties(sweep PROPERTIES PROCESSORS 2)
+
+# designer estimate and optimize: a smoke DEM optimisation of one parameter, killed and resumed.
+add_test(NAME optimize COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/optimize/optimize_test.sh $<TARGET_FILE:designer>
+                               ${PROJECT_SOURCE_DIR})
+set_tests_properties(optimize PROPERTIES PROCESSORS 2)
 
 # The SLURM backend through a real single-node SLURM that the test starts and stops.
 add_test(NAME slurm COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/slurm/slurm_test.sh $<TARGET_FILE:designer> ${PROJECT_SOURCE_DIR})

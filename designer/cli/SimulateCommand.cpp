@@ -5,6 +5,7 @@
 
 #include <memory>
 
+#include "CaseOptions.hpp"
 #include "Commands.hpp"
 #include "StudyOptions.hpp"
 #include "designer/conveying/Conveying.hpp"
@@ -20,18 +21,13 @@ namespace fs = std::filesystem;
 
 struct SimulateArgs {
   StudyOptions study;
+  CaseOptions case_options;
   std::string material;
-  std::string shape = "sphere";
-  std::string fidelity = "fast";
   std::string out;  // default results/<study name>
   std::string library;
-  double rpm = 100;
-  int seed = 1;
   int ranks = 1;
   double timeout_s = 0;  // 0: the fidelity's default
 };
-
-constexpr double kRpmMin = 10, kRpmMax = 300;
 
 }  // namespace
 
@@ -41,10 +37,7 @@ Runner add_simulate_command(CLI::App& app) {
   auto args = std::make_shared<SimulateArgs>();
   args->study.add_to(*command);
   command->add_option("--material", args->material, "material name (see designer materials)")->required();
-  command->add_option("--shape", args->shape, "sphere | superquadric (default sphere)");
-  command->add_option("--fidelity", args->fidelity, "smoke | fast | paper (default fast; docs/conveying.md)");
-  command->add_option("--rpm", args->rpm, "screw speed, 1/min (default 100, the paper's)");
-  command->add_option("--seed", args->seed, "replicate number: every random seed derives from it (default 1)");
+  args->case_options.add_to(*command);
   command->add_option("--ranks", args->ranks, "MPI ranks (default 1)");
   command->add_option("--timeout", args->timeout_s,
                       "wall-clock limit of the run, s (default 30 min smoke, 3 h fast, 14 days paper)");
@@ -56,25 +49,10 @@ Runner add_simulate_command(CLI::App& app) {
     const auto study = args->study.load(issues);
     conveying::Request request;
     request.design = study.geometry;
-    if (const auto shape = materials::parse_shape(args->shape)) {
-      request.shape = *shape;
-    } else {
-      issues.push_back({"--shape", fmt::format("= {}: unknown shape (allowed: sphere, superquadric)", args->shape)});
-    }
-    const auto fidelity = params::parse_fidelity(args->fidelity);
-    if (fidelity) {
-      request.settings = conveying::settings_for(*fidelity);
-    } else {
-      issues.push_back(
-          {"--fidelity", fmt::format("= {}: unknown fidelity (allowed: smoke, fast, paper)", args->fidelity)});
-    }
-    if (!(args->rpm >= kRpmMin && args->rpm <= kRpmMax)) {
-      issues.push_back({"--rpm", fmt::format("= {}: must be in {}..{} 1/min", core::format_number(args->rpm),
-                                             core::format_number(kRpmMin), core::format_number(kRpmMax))});
-    }
-    if (args->seed < 1 || args->seed > 100000) {
-      issues.push_back({"--seed", fmt::format("= {}: must be in 1..100000", args->seed)});
-    }
+    const auto& flags = args->case_options;
+    const auto evaluation = flags.check(issues);
+    request.shape = evaluation.shape;
+    request.settings = conveying::settings_for(evaluation.fidelity);
     if (args->ranks < 1 || args->ranks > 1024) {
       issues.push_back({"--ranks", fmt::format("= {}: must be in 1..1024", args->ranks)});
     }
@@ -89,26 +67,21 @@ Runner add_simulate_command(CLI::App& app) {
     if (!issues.empty()) throw core::InputError(std::move(issues));
     request.material = materials::find_material(
         args->library.empty() ? materials::default_library() : fs::path(args->library), args->material);
-    request.rpm = args->rpm;
-    request.seed = args->seed;
+    request.rpm = flags.rpm;
+    request.seed = flags.seed;
 
     conveying::Context context;
     context.out = args->out.empty() ? fs::path("results") / study.name : fs::path(args->out);
     context.run.engine = dem::default_engine_path();
     context.run.ranks = args->ranks;
-    // Default limits: far beyond a normal run of the preset (the preset's revolution limit
-    // ends it), so that only a hung engine meets them.
-    const double default_timeout = *fidelity == params::Fidelity::smoke  ? 1800.0
-                                   : *fidelity == params::Fidelity::fast ? 3 * 3600.0
-                                                                         : 14 * 86400.0;
-    context.run.timeout_s = args->timeout_s > 0 ? args->timeout_s : default_timeout;
+    context.run.timeout_s = args->timeout_s > 0 ? args->timeout_s : conveying::default_timeout_s(evaluation.fidelity);
     context.command_line = command_line();
     context.say = [](const std::string& line) {
       fmt::print("{}\n", line);
       std::fflush(stdout);
     };
     fmt::print("designer simulate: study '{}', {} ({}), {} fidelity, {} rpm, seed {}, {} rank{}\n", study.name,
-               request.material.name, materials::shape_name(request.shape), args->fidelity,
+               request.material.name, materials::shape_name(request.shape), flags.fidelity,
                core::format_number(request.rpm), request.seed, args->ranks, args->ranks == 1 ? "" : "s");
     core::install_interrupt_handler();
     conveying::Result r;

@@ -1,5 +1,7 @@
 #include "StudyOptions.hpp"
 
+#include <fmt/format.h>
+
 #include "designer/core/Text.hpp"
 
 namespace designer::cli {
@@ -32,16 +34,28 @@ params::Study StudyOptions::load(std::vector<core::Issue>& issues) const {
   apply("barrel.phi_z_deg", "--phi", phi_deg);
   apply("barrel.grooves.count", "--grooves", grooves);
   apply("mesh.max_size_mm", "--mesh-size", mesh_size_mm);
-  for (const auto& assignment : set) {
-    const auto equals = assignment.find('=');
-    if (equals == std::string::npos) {
-      issues.push_back({"--set", "= " + assignment + ": expected key=value"});
-      continue;
-    }
-    params::set_parameter(study, assignment.substr(0, equals), assignment.substr(equals + 1),
-                          "--set " + assignment.substr(0, equals), issues);
-  }
+  apply_assignments(study, set, issues);
   return study;
+}
+
+std::optional<std::pair<std::string, std::string>> split_assignment(const std::string& text, const std::string& flag,
+                                                                    std::string_view example,
+                                                                    std::vector<core::Issue>& issues) {
+  const auto equals = text.find('=');
+  if (equals == std::string::npos || equals == 0) {
+    issues.push_back({flag, fmt::format("= {}: expected {}", text, example)});
+    return std::nullopt;
+  }
+  return std::pair{text.substr(0, equals), text.substr(equals + 1)};
+}
+
+void apply_assignments(params::Study& study, const std::vector<std::string>& assignments,
+                       std::vector<core::Issue>& issues) {
+  for (const auto& assignment : assignments) {
+    if (const auto kv = split_assignment(assignment, "--set", "key=value, e.g. screw.pitch_mm=30", issues)) {
+      params::set_parameter(study, kv->first, kv->second, "--set " + kv->first, issues);
+    }
+  }
 }
 
 }  // namespace designer::cli

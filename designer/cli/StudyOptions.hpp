@@ -6,6 +6,8 @@
 #include <CLI/CLI.hpp>
 #include <optional>
 #include <string>
+#include <string_view>
+#include <utility>
 #include <vector>
 
 #include "designer/params/Study.hpp"
@@ -25,5 +27,15 @@ struct StudyOptions {
   /// Loads the study and applies the overrides; every problem is collected into `issues`.
   [[nodiscard]] params::Study load(std::vector<core::Issue>& issues) const;
 };
+
+/// "key=value" -> {key, value}; otherwise an issue for `flag` that shows `example`.
+[[nodiscard]] std::optional<std::pair<std::string, std::string>> split_assignment(const std::string& text,
+                                                                                  const std::string& flag,
+                                                                                  std::string_view example,
+                                                                                  std::vector<core::Issue>& issues);
+
+/// Applies --set key=value assignments to the study.
+void apply_assignments(params::Study& study, const std::vector<std::string>& assignments,
+                       std::vector<core::Issue>& issues);
 
 }  // namespace designer::cli

@@ -41,6 +41,8 @@ int main(int argc, char** argv) {
   add(designer::cli::add_sweep_command);
   add(designer::cli::add_status_command);
   add(designer::cli::add_report_command);
+  add(designer::cli::add_estimate_command);
+  add(designer::cli::add_optimize_command);
 
   try {
     app.parse(argc, argv);

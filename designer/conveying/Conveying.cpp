@@ -358,6 +358,18 @@ std::string_view status_name(Status status) {
   return "?";
 }
 
+double default_timeout_s(Fidelity fidelity) {
+  switch (fidelity) {
+    case Fidelity::smoke:
+      return 1800;
+    case Fidelity::fast:
+      return 3 * 3600;
+    case Fidelity::paper:
+      break;
+  }
+  return 14 * 86400;
+}
+
 Settings settings_for(Fidelity fidelity) {
   Settings s;
   s.fidelity = fidelity;

@@ -41,6 +41,10 @@ struct Settings {
 
 [[nodiscard]] Settings settings_for(params::Fidelity fidelity);
 
+/// The default wall-clock limit of one run: far beyond a normal run of the preset (its
+/// revolution limit ends it), so that only a hung engine meets it.
+[[nodiscard]] double default_timeout_s(params::Fidelity fidelity);
+
 /// The design as simulated at these settings (a shorter section, a lower hopper).
 [[nodiscard]] params::FeedZoneSpec simulated_design(const params::FeedZoneSpec& design, const Settings& settings);
 

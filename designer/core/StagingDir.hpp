@@ -26,4 +26,12 @@ class StagingDir {
   bool committed_ = false;
 };
 
+/// This process's staging folder for `destination`: `<parent>/.<name>.partial-<pid>@<host>`.
+[[nodiscard]] std::filesystem::path staging_path(const std::filesystem::path& destination);
+
+/// Removes the staging and set-aside folders of `destination` that processes of this host
+/// left when they died (kill -9, a crash): they were never results. The host in the name
+/// keeps a live process of another node on a shared file system from being taken for dead.
+void remove_stale_staging(const std::filesystem::path& destination);
+
 }  // namespace designer::core

@@ -1,5 +1,7 @@
 #include "designer/dem/Runner.hpp"
 
+#include "designer/core/StagingDir.hpp"
+
 #include <fcntl.h>
 #include <fmt/format.h>
 #include <signal.h>
@@ -149,15 +151,8 @@ RunResult run_case(const CaseWriter& writer, const fs::path& folder, const RunOp
   }
 
   // Staging folders of this case left by a killed designer (its pid is gone) are debris.
-  const std::string prefix = fmt::format(".{}.partial-", folder.filename().string());
-  std::error_code ec;
-  for (const auto& entry : fs::directory_iterator(folder.parent_path(), ec)) {
-    const std::string name = entry.path().filename().string();
-    if (!name.starts_with(prefix)) continue;
-    const long pid = std::strtol(name.c_str() + prefix.size(), nullptr, 10);
-    if (pid > 0 && ::kill(static_cast<pid_t>(pid), 0) != 0 && errno == ESRCH) fs::remove_all(entry.path(), ec);
-  }
-  const fs::path staging = folder.parent_path() / fmt::format("{}{}", prefix, ::getpid());
+  core::remove_stale_staging(folder);
+  const fs::path staging = core::staging_path(folder);
   fs::create_directories(folder.parent_path());
   fs::remove_all(staging);
   writer.write(staging);

@@ -98,6 +98,18 @@ const ParameterInfo* find_parameter(std::string_view key) {
   return nullptr;
 }
 
+const ParameterInfo* resolve_parameter(std::string_view key) {
+  if (const auto* exact = find_parameter(key)) return exact;
+  const ParameterInfo* found = nullptr;
+  for (const auto& info : kParameters) {
+    if (info.key.size() > key.size() && info.key.ends_with(key) && info.key[info.key.size() - key.size() - 1] == '.') {
+      if (found != nullptr) return nullptr;  // two sections have it: the user must say which
+      found = &info;
+    }
+  }
+  return found;
+}
+
 std::string format_value(const ParameterInfo& info, double value) {
   switch (info.type) {
     case ParameterType::flag:

@@ -30,6 +30,10 @@ struct ParameterInfo {
 /// The parameter with this key, or nullptr.
 [[nodiscard]] const ParameterInfo* find_parameter(std::string_view key);
 
+/// As find_parameter, but a command line may also name a parameter by its last part when
+/// that is unique ("phi_z_deg" for "barrel.phi_z_deg"); nullptr if none or ambiguous.
+[[nodiscard]] const ParameterInfo* resolve_parameter(std::string_view key);
+
 /// The value as it is written in a study file ("35", "true").
 [[nodiscard]] std::string format_value(const ParameterInfo& info, double value);
 

@@ -233,11 +233,12 @@ Study load_study(const std::filesystem::path& path) {
 
 void set_parameter(Study& study, std::string_view key, std::string_view text, std::string_view where,
                    std::vector<Issue>& issues) {
-  const ParameterInfo* info = find_parameter(key);
+  const ParameterInfo* info = resolve_parameter(key);
   if (info == nullptr) {
     issues.push_back({std::string(where), fmt::format("unknown parameter '{}' (see designer params)", key)});
     return;
   }
+  key = info->key;  // the canonical name, for the record and the sweep axis it replaces
   if (auto value = parse_value(*info, text, where, issues)) {
     info->set(study.geometry, *value);
     study.origin[std::string(key)] = std::string(where);

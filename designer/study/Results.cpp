@@ -131,7 +131,8 @@ std::string evaluations_csv(const Plan& p, const std::vector<Row>& rows) {
 }
 
 void write_evaluations_csv(const Plan& p, const std::vector<Row>& rows) {
-  core::write_file_atomic(p.out / "evaluations.csv", evaluations_csv(p, rows));
+  if (p.csv_file.empty()) return;
+  core::write_file_atomic(p.out / p.csv_file, evaluations_csv(p, rows));
 }
 
 std::vector<Crossing> r_crossings(const Plan& p, const std::vector<Row>& rows) {

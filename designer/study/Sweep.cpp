@@ -26,22 +26,6 @@ namespace fs = std::filesystem;
 using json = nlohmann::json;
 using Clock = std::chrono::steady_clock;
 
-constexpr const char* kPlanFile = "sweep.json";
-
-double default_timeout(params::Fidelity fidelity) {
-  // Far beyond a normal run of the preset (its revolution limit ends it): only a hung engine
-  // meets it. The same defaults as `designer simulate`.
-  switch (fidelity) {
-    case params::Fidelity::smoke:
-      return 1800;
-    case params::Fidelity::fast:
-      return 3 * 3600;
-    case params::Fidelity::paper:
-      break;
-  }
-  return 14 * 86400;
-}
-
 json plan_json(const Plan& p) {
   json axes = json::array();
   for (const auto& axis : p.axes) axes.push_back({{"key", axis.key}, {"values", axis.values}});
@@ -72,6 +56,7 @@ json plan_json(const Plan& p) {
           {"command", p.command},
           {"library", p.library},
           {"designer", p.designer},
+          {"csv", p.csv_file.string()},
           {"evaluations", evaluations}};
 }
 
@@ -113,7 +98,7 @@ std::string log_tail(const fs::path& log) {
 
 }  // namespace
 
-Plan plan_sweep(const SweepSetup& s, const Say& say) {
+Plan plan_header(const SweepSetup& s) {
   Plan p;
   p.out = s.out;
   p.study_name = s.study.name;
@@ -126,13 +111,18 @@ Plan plan_sweep(const SweepSetup& s, const Say& say) {
   p.seed = s.seed;
   p.ranks = s.ranks;
   p.jobs = s.jobs;
-  p.timeout_s = s.timeout_s > 0 ? s.timeout_s : default_timeout(s.fidelity);
+  p.timeout_s = s.timeout_s > 0 ? s.timeout_s : conveying::default_timeout_s(s.fidelity);
   p.command = s.command_line;
   p.library = fs::absolute(s.library).string();
   p.designer = s.designer.string();
+  return p;
+}
 
+std::vector<Evaluation> plan_points(const SweepSetup& s, size_t first_point, const Say& say) {
+  const std::string shape(materials::shape_name(s.shape));
+  const std::string fidelity(params::fidelity_name(s.fidelity));
+  std::vector<Evaluation> evaluations;
   fs::create_directories(s.out / "points");
-  core::write_file_atomic(s.out / "study.toml", params::dump_study(s.study));
   conveying::Context context;
   context.out = s.out;
   const auto settings = conveying::settings_for(s.fidelity);
@@ -160,7 +150,7 @@ Plan plan_sweep(const SweepSetup& s, const Say& say) {
     if (say) say(fmt::format("design point {}/{} ({}): meshes", i + 1, points.size(), points[i].label));
     for (const auto& material : s.materials) {
       Evaluation e;
-      e.point = i;
+      e.point = first_point + i;
       e.point_label = points[i].label;
       e.axis_values = axis_values;
       e.material = material.name;
@@ -168,7 +158,7 @@ Plan plan_sweep(const SweepSetup& s, const Say& say) {
       e.form = material.form;
       e.point_file = point_file;
       e.id = core::content_hash(fmt::format("{}\n{}\nshape={} fidelity={} rpm={} seed={}", text,
-                                            materials::dump_material(material), p.shape, p.fidelity,
+                                            materials::dump_material(material), shape, fidelity,
                                             core::format_number(s.rpm), s.seed));
       conveying::Request request;
       request.design = spec;
@@ -183,15 +173,28 @@ Plan plan_sweep(const SweepSetup& s, const Say& say) {
         e.plan_failure = fmt::format("geometry: {}", error.what());
         if (say) say(fmt::format("  design point {} cannot be meshed: {}", points[i].label, error.what()));
       }
-      p.evaluations.push_back(std::move(e));
+      evaluations.push_back(std::move(e));
     }
   }
-  core::write_file_atomic(s.out / kPlanFile, plan_json(p).dump(2) + "\n");
+  return evaluations;
+}
+
+void save_plan(const Plan& p) {
+  fs::create_directories((p.out / p.plan_file).parent_path());
+  core::write_file_atomic(p.out / p.plan_file, plan_json(p).dump(2) + "\n");
+}
+
+Plan plan_sweep(const SweepSetup& s, const Say& say) {
+  Plan p = plan_header(s);
+  fs::create_directories(s.out);
+  core::write_file_atomic(s.out / "study.toml", params::dump_study(s.study));
+  p.evaluations = plan_points(s, 0, say);
+  save_plan(p);
   return p;
 }
 
-Plan load_plan(const fs::path& out) {
-  const fs::path file = out / kPlanFile;
+Plan load_plan(const fs::path& out, const fs::path& plan_file) {
+  const fs::path file = out / plan_file;
   if (!fs::exists(file)) {
     throw core::InputError(out.string(), "is not a sweep's results folder (no sweep.json; run designer sweep first)");
   }
@@ -201,6 +204,8 @@ Plan load_plan(const fs::path& out) {
   }
   Plan p;
   p.out = out;
+  p.plan_file = plan_file;
+  p.csv_file = j.value("csv", "evaluations.csv");
   p.study_name = j.at("study");
   p.description = j.value("description", "");
   for (const auto& axis : j.at("axes")) p.axes.push_back({axis.at("key"), axis.at("values")});

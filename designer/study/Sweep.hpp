@@ -63,6 +63,8 @@ struct Plan {
   std::string command;
   std::string library, designer;
   std::vector<Evaluation> evaluations;
+  std::filesystem::path plan_file = "sweep.json";      ///< relative to out
+  std::filesystem::path csv_file = "evaluations.csv";  ///< relative to out; empty: none
 };
 
 using Say = std::function<void(const std::string&)>;
@@ -72,7 +74,15 @@ using Say = std::function<void(const std::string&)>;
 [[nodiscard]] Plan plan_sweep(const SweepSetup& setup, const Say& say);
 
 /// The plan of the last sweep written into `out` (sweep.json); InputError if there is none.
-[[nodiscard]] Plan load_plan(const std::filesystem::path& out);
+[[nodiscard]] Plan load_plan(const std::filesystem::path& out, const std::filesystem::path& plan_file = "sweep.json");
+
+/// The parts of plan_sweep, for searches that add design points as they go (optimize):
+/// the plan's settings without evaluations; the evaluations of every point of the setup's
+/// grid (points/*.toml and meshes written, points numbered from `first_point`); and
+/// writing the plan to out/plan_file.
+[[nodiscard]] Plan plan_header(const SweepSetup& setup);
+[[nodiscard]] std::vector<Evaluation> plan_points(const SweepSetup& setup, size_t first_point, const Say& say);
+void save_plan(const Plan& plan);
 
 struct SweepSummary {
   size_t total = 0, finished_before = 0, ran = 0, failed = 0;

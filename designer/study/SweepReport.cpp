@@ -20,6 +20,7 @@
 #include "designer/report/LinePlot.hpp"
 #include "designer/report/Svg.hpp"
 #include "designer/study/JsonFile.hpp"
+#include "designer/study/ReportPage.hpp"
 #include "designer/study/Results.hpp"
 
 namespace designer::study {
@@ -27,13 +28,9 @@ namespace {
 
 namespace fs = std::filesystem;
 using json = nlohmann::json;
+using page::inline_svg;
+using page::number_cell;
 using report::xml_escape;
-
-// An SVG document as an element that can sit inside HTML.
-std::string inline_svg(const std::string& svg) {
-  const auto start = svg.find("<svg");
-  return start == std::string::npos ? svg : svg.substr(start);
-}
 
 std::string short_key(const std::string& key) {
   return key.substr(key.rfind('.') + 1);
@@ -81,11 +78,14 @@ std::vector<Line> lines_of(const std::vector<Row>& rows) {
   return out;
 }
 
-std::string m_rev_plot(const Plan& p, const std::vector<Line>& lines) {
+// One series per material line of a quantity over axis 0; with error bars, a second
+// unlabelled series of markers on the same points.
+std::string material_plot(const Plan& p, const std::vector<Line>& lines, std::string title, std::string y_label,
+                          double Outcome::*value, double Outcome::*error) {
   report::PlotSpec spec;
-  spec.title = "Specific throughput m_rev (95 % interval)";
+  spec.title = std::move(title);
   spec.x_label = p.axes[0].key;
-  spec.y_label = "m_rev, g/rev";
+  spec.y_label = std::move(y_label);
   std::map<std::string, size_t> variant;
   for (const auto& line : lines) {
     report::Series s;
@@ -93,14 +93,16 @@ std::string m_rev_plot(const Plan& p, const std::vector<Line>& lines) {
     s.color = color_of(line.form, variant[line.form]++);
     for (const Row* row : line.rows) {
       s.x.push_back(row->evaluation.axis_values[0]);
-      s.y.push_back(row->outcome.m_rev_g);
-      s.y_err.push_back(row->outcome.m_rev_ci_g);
+      s.y.push_back(row->outcome.*value);
+      if (error != nullptr) s.y_err.push_back(row->outcome.*error);
     }
     spec.series.push_back(s);
-    s.label.clear();
-    s.markers = true;
-    s.y_err.clear();
-    spec.series.push_back(s);
+    if (error != nullptr) {
+      s.label.clear();
+      s.markers = true;
+      s.y_err.clear();
+      spec.series.push_back(s);
+    }
   }
   return report::line_plot(spec);
 }
@@ -141,25 +143,6 @@ std::string r_plot(const Plan& p, const std::vector<Line>& lines, const std::vec
   return report::line_plot(spec);
 }
 
-std::string eta_plot(const Plan& p, const std::vector<Line>& lines) {
-  report::PlotSpec spec;
-  spec.title = "Conveying efficiency eta";
-  spec.x_label = p.axes[0].key;
-  spec.y_label = "eta";
-  std::map<std::string, size_t> variant;
-  for (const auto& line : lines) {
-    report::Series s;
-    s.label = line.material + other_label(p, line.others);
-    s.color = color_of(line.form, variant[line.form]++);
-    for (const Row* row : line.rows) {
-      s.x.push_back(row->evaluation.axis_values[0]);
-      s.y.push_back(row->outcome.eta);
-    }
-    spec.series.push_back(s);
-  }
-  return report::line_plot(spec);
-}
-
 std::string deviation_map(const Plan& p, const std::vector<Row>& rows, const std::string& polymer) {
   report::HeatMapSpec spec;
   spec.title = fmt::format("|R - 1| for {} (smaller is better)", polymer);
@@ -183,45 +166,6 @@ std::string deviation_map(const Plan& p, const std::vector<Row>& rows, const std
   return report::heat_map(spec);
 }
 
-std::string number_cell(double value, const char* format = "{:.3f}") {
-  return std::isfinite(value) ? fmt::format(fmt::runtime(format), value) : "";
-}
-
-std::string now_text() {
-  const std::time_t t = std::time(nullptr);
-  char text[64];
-  std::strftime(text, sizeof text, "%Y-%m-%d %H:%M UTC", std::gmtime(&t));
-  return text;
-}
-
-// A headless Chromium prints the HTML to PDF where one is installed (it is optional).
-bool print_pdf(const fs::path& html, const fs::path& pdf) {
-  for (const char* browser : {"chromium", "chromium-browser", "google-chrome"}) {
-    const std::string probe = fmt::format("command -v {} >/dev/null 2>&1", browser);
-    if (std::system(probe.c_str()) != 0) continue;
-    const fs::path profile = pdf.parent_path() / ".chromium-profile";
-    // A hung browser must not hold the sweep (and its lock) forever: 120 s is ample for a page.
-    const std::string command = fmt::format(
-        "timeout 120 {} --headless --no-sandbox --disable-gpu --disable-quic --no-first-run "
-        "--disable-background-networking --disable-component-update --disable-sync --user-data-dir={} "
-        "--no-pdf-header-footer --print-to-pdf={} {} >/dev/null 2>&1",
-        browser, core::shell_quote(profile.string()), core::shell_quote(pdf.string()),
-        core::shell_quote("file://" + fs::absolute(html).string()));
-    const int status = std::system(command.c_str());
-    std::error_code ignored;
-    fs::remove_all(profile, ignored);
-    return status == 0 && fs::exists(pdf) && fs::file_size(pdf) > 0;
-  }
-  return false;
-}
-
-const char* kStyle = R"(body{font-family:"DejaVu Sans",Arial,sans-serif;margin:24px auto;max-width:1100px;color:#111}
-h1{font-size:24px}h2{font-size:18px;margin-top:28px;border-bottom:1px solid #ccc}
-table{border-collapse:collapse;font-size:12px}td,th{border:1px solid #ccc;padding:3px 6px;text-align:right}
-th{background:#f3f3f3}td.l,th.l{text-align:left}.fig{margin:12px 0}.fail{color:#b00}.note{color:#555;font-size:13px}
-.key{font-size:15px;background:#f6f9ff;border:1px solid #cde;padding:10px 14px}
-@media print{.fig svg{max-width:100%;height:auto}})";
-
 }  // namespace
 
 ReportFiles write_sweep_report(const Plan& p, const Say& say, bool want_pdf) {
@@ -236,9 +180,10 @@ ReportFiles write_sweep_report(const Plan& p, const Say& say, bool want_pdf) {
   std::map<std::string, std::string> figures;  // file name -> svg
   const auto lines = p.axes.empty() ? std::vector<Line>{} : lines_of(rows);
   if (!p.axes.empty()) {
-    figures["m_rev.svg"] = m_rev_plot(p, lines);
+    figures["m_rev.svg"] = material_plot(p, lines, "Specific throughput m_rev (95 % interval)", "m_rev, g/rev",
+                                         &Outcome::m_rev_g, &Outcome::m_rev_ci_g);
     figures["R.svg"] = r_plot(p, lines, crossings);
-    figures["eta.svg"] = eta_plot(p, lines);
+    figures["eta.svg"] = material_plot(p, lines, "Conveying efficiency eta", "eta", &Outcome::eta, nullptr);
   }
   std::set<std::string> polymers;
   for (const auto& row : rows) polymers.insert(row.evaluation.polymer);
@@ -266,13 +211,16 @@ ReportFiles write_sweep_report(const Plan& p, const Say& say, bool want_pdf) {
   std::string html = fmt::format(
       "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>designer sweep: {0}</title>"
       "<style>{1}</style></head><body>\n<h1>Sweep report: {0}</h1>\n<p>{2}</p>\n",
-      xml_escape(p.study_name), kStyle, xml_escape(p.description));
+      xml_escape(p.study_name), page::style(), xml_escape(p.description));
   html += fmt::format(
       "<p class=\"note\">{} evaluations: {} with a value, {} without (failed, jammed or not steady), {} not run yet. "
       "Fidelity <b>{}</b>, {} particles, {} rpm, seed {}, engine {}. Built {}.</p>\n",
       rows.size(), ok, failed, pending, xml_escape(p.fidelity), xml_escape(p.shape), core::format_number(p.rpm), p.seed,
-      xml_escape(engine_version), now_text());
+      xml_escape(engine_version), page::now_text());
 
+  if (fs::exists(destination / "optimum" / "index.html")) {
+    html += "<p>The optimiser's report on this study: <a href=\"optimum/index.html\">optimum/index.html</a>.</p>\n";
+  }
   // The answer first: where R crosses 1, and the best evaluated design.
   html += "<div class=\"key\">";
   if (!crossings.empty()) {
@@ -322,22 +270,7 @@ ReportFiles write_sweep_report(const Plan& p, const Say& say, bool want_pdf) {
     const std::string drawing = report::half_section_svg(spec, "Half-section: " + e->point_label);
     figures["best_half_section.svg"] = drawing;
     html += fmt::format("<div class=\"fig\">{}</div>\n", inline_svg(drawing));
-    try {
-      fs::create_directories(dir / "best");
-      geometry::ExportOptions options;
-      options.step = true;
-      options.mesh_formats = {mesh::MeshFormat::stl};
-      (void)geometry::export_feed_zone(spec, options, dir / "best");
-      fs::copy_file(p.out / e->point_file, dir / "best" / "study.toml", fs::copy_options::overwrite_existing);
-      html +=
-          "<p>CAD (mm): <a href=\"best/cad/barrel.step\">barrel.step</a>, <a href=\"best/cad/screw.step\">"
-          "screw.step</a>, <a href=\"best/cad/hopper.step\">hopper.step</a>; meshes: "
-          "<a href=\"best/meshes/barrel_bore.stl\">barrel_bore.stl</a>, <a href=\"best/meshes/screw.stl\">"
-          "screw.stl</a>, <a href=\"best/meshes/hopper_walls.stl\">hopper_walls.stl</a>; the design: "
-          "<a href=\"best/study.toml\">study.toml</a>.</p>\n";
-    } catch (const core::DesignError& error) {
-      html += fmt::format("<p class=\"fail\">The CAD export of this design failed: {}</p>\n", xml_escape(error.what()));
-    }
+    html += page::design_files(spec, p.out / e->point_file, dir, "best");
   }
 
   html +=
@@ -376,7 +309,10 @@ ReportFiles write_sweep_report(const Plan& p, const Say& say, bool want_pdf) {
   for (const auto& [name, svg] : figures) core::write_file_atomic(dir / "figures" / name, svg);
   core::write_file_atomic(dir / "index.html", html);
   ReportFiles files;
-  if (want_pdf && print_pdf(dir / "index.html", dir / "report.pdf")) files.pdf = destination / "report.pdf";
+  if (want_pdf && page::print_pdf(dir / "index.html", dir / "report.pdf")) files.pdf = destination / "report.pdf";
+  // The optimum's report (designer optimize) lives in report/optimum/ and outlives this one.
+  std::error_code ec;
+  if (fs::is_directory(destination / "optimum")) fs::rename(destination / "optimum", dir / "optimum", ec);
   staging.commit();
   files.index = destination / "index.html";
   if (say)

@@ -1,5 +1,8 @@
 #include <gtest/gtest.h>
 
+#include <sys/wait.h>
+#include <unistd.h>
+
 #include <csignal>
 #include <fstream>
 #include <thread>
@@ -76,6 +79,33 @@ TEST(StagingDir, NothingAppearsUnlessCommitted) {
   EXPECT_TRUE(std::filesystem::exists(out / "new.txt"));
   EXPECT_FALSE(std::filesystem::exists(out / "whole.txt"));
   std::filesystem::remove_all(out);
+}
+
+TEST(StagingDir, DebrisOfADeadProcessOfThisHostIsRemovedOthersAreKept) {
+  namespace fs = std::filesystem;
+  const fs::path parent = fs::temp_directory_path() / ("designer-stale-test-" + std::to_string(::getpid()));
+  fs::remove_all(parent);
+  fs::create_directories(parent);
+  const pid_t dead = ::fork();
+  if (dead == 0) _exit(0);
+  ::waitpid(dead, nullptr, 0);  // its pid is free now: a killed designer's
+  char host[256] = {};
+  ::gethostname(host, sizeof host - 1);
+  const fs::path mine = staging_path(parent / "case");
+  const fs::path killed = parent / (".case.partial-" + std::to_string(dead) + "@" + host);
+  const fs::path old_style = parent / (".case.partial-" + std::to_string(dead));
+  const fs::path other_node = parent / (".case.partial-" + std::to_string(dead) + "@another-node");
+  const fs::path alive = parent / (".case.partial-" + std::to_string(::getppid()) + "@" + host);
+  const fs::path other_case = parent / (".other.partial-" + std::to_string(dead) + "@" + host);
+  for (const auto& p : {mine, killed, old_style, other_node, alive, other_case}) fs::create_directories(p);
+  remove_stale_staging(parent / "case");
+  EXPECT_FALSE(fs::exists(killed));
+  EXPECT_FALSE(fs::exists(old_style));
+  EXPECT_TRUE(fs::exists(mine));        // this process's own
+  EXPECT_TRUE(fs::exists(other_node));  // maybe alive on a node of a shared file system
+  EXPECT_TRUE(fs::exists(alive));
+  EXPECT_TRUE(fs::exists(other_case));
+  fs::remove_all(parent);
 }
 
 }  // namespace

@@ -1,0 +1,35 @@
+#pragma once
+// What one conveying evaluation is besides the design: particle shape, fidelity, screw
+// speed and replicate. simulate, sweep and optimize take the same flags and the same checks.
+
+#include <CLI/CLI.hpp>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "designer/core/Error.hpp"
+#include "designer/materials/Material.hpp"
+#include "designer/params/Fidelity.hpp"
+
+namespace designer::cli {
+
+struct CaseOptions {
+  static constexpr double kRpmMin = 10, kRpmMax = 300;
+
+  std::string shape = "sphere";
+  std::string fidelity = "fast";
+  double rpm = 100;
+  int seed = 1;
+
+  void add_to(CLI::App& command);
+
+  struct Case {
+    materials::Shape shape = materials::Shape::sphere;
+    params::Fidelity fidelity = params::Fidelity::fast;
+  };
+  /// The parsed shape and fidelity; each bad flag is an issue naming it, its value and what
+  /// is allowed (the Case then holds defaults and must not be used).
+  [[nodiscard]] Case check(std::vector<core::Issue>& issues) const;
+};
+
+}  // namespace designer::cli

@@ -1,0 +1,4 @@
+designer_module(estimate
+  SOURCES Estimate.cpp
+  PUBLIC_DEPS designer::core designer::params designer::materials
+  PRIVATE_DEPS designer::conveying)

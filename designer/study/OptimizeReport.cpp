@@ -1,0 +1,334 @@
+#include "designer/study/OptimizeReport.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <set>
+
+#include "designer/core/Error.hpp"
+#include "designer/core/StagingDir.hpp"
+#include "designer/core/Text.hpp"
+#include "designer/mesh/MeshFiles.hpp"
+#include "designer/params/Parameters.hpp"
+#include "designer/report/HalfSectionDrawing.hpp"
+#include "designer/report/LinePlot.hpp"
+#include "designer/report/MeshView.hpp"
+#include "designer/report/Svg.hpp"
+#include "designer/study/JsonFile.hpp"
+#include "designer/study/ReportPage.hpp"
+
+namespace designer::study {
+namespace {
+
+namespace fs = std::filesystem;
+using json = nlohmann::json;
+using page::inline_svg;
+using page::number_cell;
+using report::xml_escape;
+
+std::string short_key(const std::string& key) {
+  return key.substr(key.rfind('.') + 1);
+}
+
+std::string pm(double value, double half, const char* format = "{:.3f}") {
+  if (!std::isfinite(value)) return "–";
+  std::string text = fmt::format(fmt::runtime(format), value);
+  if (std::isfinite(half)) text += " ± " + fmt::format(fmt::runtime(format), half);
+  return text;
+}
+
+params::Study optimum_study(const OptimumReportInput& in) {
+  params::Study study = in.study;
+  study.sweep.clear();
+  std::vector<core::Issue> issues;
+  for (size_t i = 0; i < in.result.names.size(); ++i) {
+    params::set_parameter(study, in.result.names[i], core::format_number(in.result.x_best[i]), "optimum", issues);
+  }
+  if (!issues.empty()) throw core::InputError(std::move(issues));
+  study.description = "the optimum of designer optimize";
+  return study;
+}
+
+// |R - 1| and each parameter over the evaluations, in the order the optimiser asked for them.
+std::vector<std::string> trace_plots(const OptimizeResult& r) {
+  std::vector<std::string> out;
+  report::PlotSpec spec;
+  spec.title = "Optimiser trace: |R - 1| per evaluation (95 % interval of R)";
+  spec.x_label = "evaluation";
+  spec.y_label = "|R - 1|";
+  report::Series ok{"DEM evaluation", {}, {}, "#d62728", true, false, {}};
+  report::Series failed{"failed (penalty)", {}, {}, "#7f7f7f", true, false, {}};
+  for (size_t i = 0; i < r.trace.size(); ++i) {
+    const auto& d = r.trace[i].result;
+    if (d.ok) {
+      ok.x.push_back(double(i + 1)), ok.y.push_back(std::abs(d.r - 1)), ok.y_err.push_back(d.r_ci);
+    } else {
+      failed.x.push_back(double(i + 1)), failed.y.push_back(1.0);
+    }
+  }
+  spec.series.push_back(ok);
+  if (!failed.x.empty()) spec.series.push_back(failed);
+  out.push_back(report::line_plot(spec));
+  for (size_t k = 0; k < r.names.size(); ++k) {
+    report::PlotSpec p;
+    p.title = fmt::format("Optimiser trace: {}", r.names[k]);
+    p.x_label = "evaluation";
+    p.y_label = short_key(r.names[k]);
+    p.zero_based = false;
+    report::Series s{short_key(r.names[k]), {}, {}, "#1f77b4", false, false, {}};
+    for (size_t i = 0; i < r.trace.size(); ++i) s.x.push_back(double(i + 1)), s.y.push_back(r.trace[i].x[k]);
+    p.series.push_back(s);
+    s.label.clear();
+    s.markers = true;
+    p.series.push_back(s);
+    p.series.push_back({"bounds",
+                        {1, double(std::max<size_t>(r.trace.size(), 2))},
+                        {r.lower[k], r.lower[k]},
+                        "#999999",
+                        false,
+                        true,
+                        {}});
+    p.series.push_back(
+        {"", {1, double(std::max<size_t>(r.trace.size(), 2))}, {r.upper[k], r.upper[k]}, "#999999", false, true, {}});
+    out.push_back(report::line_plot(p));
+  }
+  return out;
+}
+
+// The design space: DEM R with its interval over the first parameter, the analytic estimate
+// as a curve (one parameter) or |R_estimate - 1| as a map (two).
+std::string space_plot(const OptimumReportInput& in) {
+  const auto& r = in.result;
+  if (r.names.size() == 1) {
+    report::PlotSpec spec;
+    spec.title = "R over the design space: DEM evaluations and the analytic estimate";
+    spec.x_label = r.names[0];
+    spec.y_label = "R";
+    spec.zero_based = false;
+    std::map<double, const DesignResult*> points;
+    for (const auto& t : r.trace) {
+      if (t.result.ok) points[t.x[0]] = &t.result;
+    }
+    report::Series dem{"DEM (95 %)", {}, {}, "#d62728", true, false, {}};
+    for (const auto& [x, d] : points) dem.x.push_back(x), dem.y.push_back(d->r), dem.y_err.push_back(d->r_ci);
+    spec.series.push_back(dem);
+    if (std::isfinite(r.r) && !r.x_best.empty()) {
+      spec.series.push_back({fmt::format("optimum, {} seeds", r.replicates.size()),
+                             {r.x_best[0]},
+                             {r.r},
+                             "#111111",
+                             true,
+                             false,
+                             {r.r_ci}});
+    }
+    if (in.analytic_r) {
+      report::Series est{"analytic estimate", {}, {}, "#1f77b4", false, true, {}};
+      for (int i = 0; i <= 60; ++i) {
+        const double x = r.lower[0] + (r.upper[0] - r.lower[0]) * i / 60.0;
+        est.x.push_back(x), est.y.push_back(in.analytic_r({x}));
+      }
+      spec.series.push_back(est);
+    }
+    spec.series.push_back({"R = 1", {r.lower[0], r.upper[0]}, {1, 1}, "#2ca02c", false, true, {}});
+    return report::line_plot(spec);
+  }
+  if (r.names.size() == 2 && in.analytic_r) {
+    report::HeatMapSpec spec;
+    spec.title = "|R - 1| of the analytic estimate (cells) over both parameters";
+    spec.x_label = r.names[0];
+    spec.y_label = r.names[1];
+    spec.value_label = "cell: |R_estimate - 1|; the DEM evaluations are listed below";
+    for (int i = 0; i < 9; ++i) {
+      spec.x.push_back(r.lower[0] + (r.upper[0] - r.lower[0]) * i / 8.0);
+      spec.y.push_back(r.lower[1] + (r.upper[1] - r.lower[1]) * i / 8.0);
+    }
+    spec.value.assign(9, std::vector<double>(9, NAN));
+    for (size_t iy = 0; iy < 9; ++iy) {
+      for (size_t ix = 0; ix < 9; ++ix) spec.value[iy][ix] = std::abs(in.analytic_r({spec.x[ix], spec.y[iy]}) - 1);
+    }
+    return report::heat_map(spec);
+  }
+  return {};
+}
+
+// The optimum's barrel bore and screw, cut open, from the exported meshes.
+std::string three_d_view(const fs::path& meshes, const std::string& title) {
+  report::MeshViewSpec spec;
+  spec.title = title;
+  const std::pair<const char*, const char*> parts[] = {{"barrel_bore", "#9aa7b8"}, {"screw", "#c8803a"}};
+  for (const auto& [name, color] : parts) {
+    const fs::path file = meshes / (std::string(name) + ".stl");
+    if (!fs::exists(file)) continue;
+    const auto mesh = mesh::read_mesh(file);
+    report::ViewPart part;
+    part.label = name;
+    part.color = color;
+    part.cut_open = std::string(name) == "barrel_bore";
+    for (const auto& t : mesh.triangles) {
+      part.facets.push_back({mesh.vertices[t[0]], mesh.vertices[t[1]], mesh.vertices[t[2]]});
+    }
+    spec.parts.push_back(std::move(part));
+  }
+  return spec.parts.empty() ? std::string() : report::mesh_view_svg(spec);
+}
+
+}  // namespace
+
+ReportFiles write_optimum_report(const OptimumReportInput& in, const Say& say, bool want_pdf) {
+  const auto& r = in.result;
+  fs::create_directories(in.out / "report");
+  const fs::path destination = in.out / "report" / "optimum";
+  core::StagingDir staging(destination);
+  const fs::path dir = staging.path();
+  fs::create_directories(dir / "figures");
+  std::map<std::string, std::string> figures;
+
+  // Engine and wall times from the runs' own records.
+  std::string engine_version = "unknown";
+  double wall_s = 0;
+  std::vector<const DesignResult*> all;
+  for (const auto& t : r.trace) all.push_back(&t.result);
+  for (const auto& d : r.replicates) all.push_back(&d);
+  if (in.standard) all.push_back(&*in.standard);
+  std::set<std::string> seen;
+  for (const auto* d : all) {
+    for (const auto& run : d->runs) {
+      if (!seen.insert(run).second) continue;
+      const json m = read_json(in.out / run / "metrics.json");
+      if (!m.is_null() && m.contains("total_wall_s") && m.at("total_wall_s").is_number())
+        wall_s += m.at("total_wall_s").get<double>();
+      if (engine_version == "unknown") {
+        const json p = read_json(in.out / run / "provenance.json");
+        if (!p.is_null() && p.contains("engine")) engine_version = p.at("engine").value("version", "unknown");
+      }
+    }
+  }
+
+  std::string html = fmt::format(
+      "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>designer optimize: {0}</title>"
+      "<style>{1}</style></head><body>\n<h1>Optimum feed zone: {0}</h1>\n<p class=\"note\">{2}. Algorithm {3}, "
+      "{4} evaluations; stopped: {5}. Engine {6}. Built {7}.</p>\n",
+      xml_escape(in.study.name), page::style(), xml_escape(r.description), xml_escape(r.algorithm), r.trace.size(),
+      xml_escape(r.stop_reason), xml_escape(engine_version), page::now_text());
+
+  html += "<div class=\"key\">";
+  if (std::isfinite(r.r)) {
+    html += "Optimum: ";
+    for (size_t i = 0; i < r.names.size(); ++i) {
+      html += fmt::format("<b>{} = {}</b>{}; ", xml_escape(r.names[i]), core::format_number(r.x_best[i]),
+                          std::isfinite(r.x_half_width[i]) ? fmt::format(" ± {:.2f} (from R's interval and the "
+                                                                         "local slope)",
+                                                                         r.x_half_width[i])
+                                                           : "");
+    }
+    html +=
+        fmt::format("R = <b>{}</b> (mean of {} seeds, 95 %); m_rev virgin {} g/rev, regrind {} g/rev.", pm(r.r, r.r_ci),
+                    r.replicates.size(), pm(r.m_virgin, r.m_virgin_ci), pm(r.m_regrind, r.m_regrind_ci));
+  } else {
+    html += "No evaluated design has R: every evaluation failed. The trace below says why.";
+  }
+  html += "</div>\n";
+
+  // Optimum vs the standard feed zone.
+  html +=
+      "<h2>Optimum and the standard feed zone</h2>\n<table><tr><th class=\"l\">design</th><th>R</th>"
+      "<th>m_rev virgin g/rev</th><th>m_rev regrind g/rev</th><th class=\"l\">seeds</th></tr>\n";
+  html +=
+      fmt::format("<tr><td class=\"l\">optimum</td><td>{}</td><td>{}</td><td>{}</td><td class=\"l\">{}</td></tr>\n",
+                  pm(r.r, r.r_ci), pm(r.m_virgin, r.m_virgin_ci), pm(r.m_regrind, r.m_regrind_ci), r.replicates.size());
+  if (in.standard) {
+    const auto& s = *in.standard;
+    html += fmt::format(
+        "<tr><td class=\"l\">standard ({})</td><td>{}</td><td>{}</td><td>{}</td><td class=\"l\">1{}</td></tr>\n",
+        xml_escape(in.standard_label), pm(s.r, s.r_ci), pm(s.m_virgin, s.m_virgin_ci), pm(s.m_regrind, s.m_regrind_ci),
+        s.ok ? "" : " (" + xml_escape(s.reason) + ")");
+  }
+  html += "</table>\n";
+
+  // The design space and the trace.
+  const auto space = space_plot(in);
+  if (!space.empty()) {
+    figures["design_space.svg"] = space;
+    html += "<h2>Design space</h2>\n<div class=\"fig\">" + inline_svg(space) + "</div>\n";
+  }
+  if (!in.analytic_note.empty()) html += "<p class=\"note\">" + xml_escape(in.analytic_note) + "</p>\n";
+  const auto traces = trace_plots(r);
+  html += "<h2>Optimiser trace</h2>\n";
+  for (size_t i = 0; i < traces.size(); ++i) {
+    const std::string name = i == 0 ? "trace_objective.svg" : fmt::format("trace_{}.svg", short_key(r.names[i - 1]));
+    figures[name] = traces[i];
+    html += "<div class=\"fig\">" + inline_svg(traces[i]) + "</div>\n";
+  }
+
+  // The optimum's geometry: drawing, 3D view and files.
+  if (!r.x_best.empty()) {
+    html += "<h2>Optimum geometry</h2>\n";
+    try {
+      const auto study = optimum_study(in);
+      const std::string text = params::dump_study(study);
+      core::write_file_atomic(dir / "optimum.toml", text);
+      const std::string drawing = report::half_section_svg(study.geometry, "Half-section of the optimum");
+      figures["half_section.svg"] = drawing;
+      html += "<div class=\"fig\">" + inline_svg(drawing) + "</div>\n";
+      html += page::design_files(study.geometry, dir / "optimum.toml", dir, "cad");
+      const std::string view = three_d_view(dir / "cad" / "meshes", "Barrel bore (cut open) and screw of the optimum");
+      if (!view.empty()) {
+        figures["view_3d.svg"] = view;
+        html += "<div class=\"fig\">" + inline_svg(view) + "</div>\n";
+      }
+    } catch (const std::exception& error) {
+      html += fmt::format("<p class=\"fail\">The optimum's geometry could not be drawn: {}</p>\n",
+                          xml_escape(error.what()));
+    }
+  }
+
+  html += "<h2>Process window</h2>\n<p class=\"note\">";
+  html += fmt::format(
+      "This study ran at one screw speed. The process window (throughput over screw speed for virgin and regrind at "
+      "the standard and the optimum geometry) needs evaluations at several speeds: run <code>designer sweep</code> "
+      "once per speed with <code>--rpm</code> on the optimum's study file (optimum.toml).</p>\n");
+
+  html +=
+      "<h2>Evaluations</h2>\n<table><tr><th>#</th><th class=\"l\">design</th><th>R</th><th>± 95 %</th>"
+      "<th>m_rev virgin</th><th>m_rev regrind</th><th>objective</th><th class=\"l\">status</th></tr>\n";
+  const auto row = [&](const std::string& what, const TracePoint& t) {
+    html += fmt::format(
+        "<tr><td>{}</td><td class=\"l\">{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td>"
+        "<td class=\"l{}\">{}</td></tr>\n",
+        what, xml_escape(t.result.label), number_cell(t.result.r), number_cell(t.result.r_ci),
+        number_cell(t.result.m_virgin), number_cell(t.result.m_regrind), number_cell(t.objective, "{:.4g}"),
+        t.result.ok ? "" : " fail",
+        t.result.ok ? (t.replayed ? "ok (from the journal)" : "ok") : xml_escape(t.result.reason));
+  };
+  for (size_t i = 0; i < r.trace.size(); ++i) row(std::to_string(i + 1), r.trace[i]);
+  for (size_t i = 0; i < r.replicates.size(); ++i) {
+    TracePoint t;
+    t.x = r.x_best;
+    t.result = r.replicates[i];
+    t.objective = NAN;
+    row(fmt::format("seed {}", i + 1), t);
+  }
+  html += "</table>\n<p class=\"note\">Also as <a href=\"../../optimize/" + r.folder.filename().string() +
+          "/trace.csv\">trace.csv</a>.</p>\n";
+  html += fmt::format(
+      "<h2>How this was run</h2>\n<p class=\"note\">Command: <code>{}</code><br>Objective (R - 1)^2, a failed design "
+      "scores 1; the search stops once |R - 1| is within the tolerance (docs/optimize.md). Evaluation time {:.0f} s in "
+      "total (summed over the DEM runs, re-used ones with the time of the run that made them).</p>\n</body></html>\n",
+      xml_escape(in.command), wall_s);
+
+  for (const auto& [name, svg] : figures) core::write_file_atomic(dir / "figures" / name, svg);
+  core::write_file_atomic(dir / "index.html", html);
+  ReportFiles files;
+  if (want_pdf && page::print_pdf(dir / "index.html", dir / "report.pdf")) files.pdf = destination / "report.pdf";
+  staging.commit();
+  files.index = destination / "index.html";
+  if (say)
+    say(fmt::format("optimum report: {}{}", files.index.string(),
+                    files.pdf.empty() ? "" : " and " + files.pdf.string()));
+  return files;
+}
+
+}  // namespace designer::study

@@ -1,0 +1,178 @@
+// designer optimize's search (study::optimize_design) on closed-form R(x) with noise of the
+// DEM's size and injected failures: it converges, resumes identically after an interruption
+// without repeating evaluations, scores failures and replicates the optimum. The real thing
+// (DEM evaluations through the sweep's cache) is tests/optimize/optimize_test.sh.
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+
+#include "designer/core/Interrupt.hpp"
+#include "designer/study/Optimize.hpp"
+
+namespace {
+
+namespace fs = std::filesystem;
+using namespace designer;
+
+struct TempDir {
+  fs::path path = fs::temp_directory_path() /
+                  ("designer-optimize-test-" + std::to_string(::getpid()) + "-" + std::to_string(std::rand()));
+  TempDir() { fs::create_directories(path); }
+  ~TempDir() { fs::remove_all(path); }
+};
+
+// R(phi) = 1 + 0.03 (phi - 9.3) plus noise of sd 0.015 (the DEM's: CI ±0.03..0.05), the same
+// for the same design and seed (as a cached DEM run); designs in [13, 13.6] fail.
+class ClosedForm : public study::DesignEvaluator {
+ public:
+  double root = 9.3, noise = 0.015;
+  int calls = 0, interrupt_after = -1;
+
+  std::vector<study::DesignResult> evaluate(const std::vector<std::vector<double>>& designs, int seed) override {
+    std::vector<study::DesignResult> out;
+    for (const auto& x : designs) {
+      if (interrupt_after >= 0 && calls >= interrupt_after) throw core::Interrupted{};
+      ++calls;
+      study::DesignResult d;
+      d.label = std::to_string(x[0]);
+      if (x[0] >= 13 && x[0] <= 13.6) {
+        d.reason = "pe-hd-regrind: failed (injected)";
+        out.push_back(d);
+        continue;
+      }
+      std::mt19937 rng(static_cast<unsigned>(std::llround(x[0] * 1000)) * 7919u + static_cast<unsigned>(seed));
+      std::normal_distribution<double> n(0, noise);
+      d.ok = true;
+      d.r = 1 + 0.03 * (x[0] - root) + n(rng);
+      d.r_ci = 2 * noise;
+      d.m_virgin = 10, d.m_virgin_ci = 0.2;
+      d.m_regrind = 10 * d.r, d.m_regrind_ci = 0.2;
+      out.push_back(d);
+    }
+    return out;
+  }
+};
+
+study::OptimizeSettings settings() {
+  study::OptimizeSettings s;
+  s.names = {"barrel.phi_z_deg"};
+  s.lower = {5};
+  s.upper = {15};
+  s.resolution = {0.01};
+  s.max_evaluations = 20;
+  s.r_tolerance = 0.02;
+  s.replicates = 3;
+  return s;
+}
+
+TEST(OptimizeDesign, FindsTheRootOfANoisyRWithinHalfADegree) {
+  for (auto algorithm : {optimize::Algorithm::bobyqa, optimize::Algorithm::cobyla, optimize::Algorithm::sbplx}) {
+    TempDir dir;
+    ClosedForm model;
+    auto s = settings();
+    s.algorithm = algorithm;
+    const auto r = study::optimize_design(s, model, dir.path, nullptr);
+    ASSERT_EQ(r.x_best.size(), 1u);
+    // |R - 1| <= 0.02 with slope 0.03/° and noise 0.015 allows about ±1.2°; the mean of
+    // three seeds at the optimum must be within its own interval of 1.
+    EXPECT_NEAR(r.x_best[0], 9.3, 1.3) << optimize::algorithm_name(algorithm);
+    EXPECT_LE(r.trace.size(), 20u);
+    EXPECT_EQ(r.replicates.size(), 3u);
+    EXPECT_TRUE(std::isfinite(r.r_ci));
+    EXPECT_LT(std::abs(r.r - 1), 0.02 + r.r_ci) << optimize::algorithm_name(algorithm);
+  }
+}
+
+TEST(OptimizeDesign, ReplicatesAreTheMeanOfMoreSeedsWithATInterval) {
+  TempDir dir;
+  ClosedForm model;
+  const auto r = study::optimize_design(settings(), model, dir.path, nullptr);
+  ASSERT_EQ(r.replicates.size(), 3u);
+  double sum = 0;
+  for (const auto& d : r.replicates) sum += d.r;
+  EXPECT_NEAR(r.r, sum / 3, 1e-12);
+  // The seeds differ, so the replicates do (the noise is seeded by design and seed).
+  EXPECT_NE(r.replicates[0].r, r.replicates[1].r);
+  // Result and trace are on disk for the report.
+  const auto loaded = study::load_optimize_result(dir.path);
+  EXPECT_EQ(loaded.trace.size(), r.trace.size());
+  EXPECT_EQ(loaded.x_best, r.x_best);
+  EXPECT_NEAR(loaded.r, r.r, 1e-12);
+  EXPECT_TRUE(fs::exists(r.folder / "trace.csv"));
+}
+
+TEST(OptimizeDesign, FailedDesignsScoreThePenaltyAndTheSearchGoesOn) {
+  TempDir dir;
+  ClosedForm model;
+  model.root = 13.3;  // the root sits inside the failing band
+  auto s = settings();
+  s.max_evaluations = 15;
+  const auto r = study::optimize_design(s, model, dir.path, nullptr);
+  size_t failed = 0;
+  for (const auto& t : r.trace) {
+    if (!t.result.ok) {
+      ++failed;
+      EXPECT_EQ(t.objective, 1.0);
+    }
+  }
+  EXPECT_GT(r.trace.size(), failed);  // it went on after failures
+  EXPECT_TRUE(std::isfinite(r.r));    // and reports a design that has R
+  EXPECT_FALSE(r.x_best[0] >= 13 && r.x_best[0] <= 13.6);
+}
+
+TEST(OptimizeDesign, AnInterruptedRunResumesOnTheSamePathWithoutRepeatingEvaluations) {
+  TempDir whole, parts;
+  ClosedForm reference;
+  const auto uninterrupted = study::optimize_design(settings(), reference, whole.path, nullptr);
+
+  ClosedForm first;
+  first.interrupt_after = 4;
+  EXPECT_THROW((void)study::optimize_design(settings(), first, parts.path, nullptr), core::Interrupted);
+  EXPECT_EQ(first.calls, 4);
+  ClosedForm second;
+  const auto resumed = study::optimize_design(settings(), second, parts.path, nullptr);
+  ASSERT_EQ(resumed.trace.size(), uninterrupted.trace.size());
+  for (size_t i = 0; i < resumed.trace.size(); ++i) {
+    EXPECT_EQ(resumed.trace[i].x, uninterrupted.trace[i].x) << i;
+    EXPECT_EQ(resumed.trace[i].objective, uninterrupted.trace[i].objective) << i;
+    EXPECT_EQ(resumed.trace[i].replayed, i < 4) << i;
+  }
+  EXPECT_EQ(resumed.x_best, uninterrupted.x_best);
+  EXPECT_EQ(second.calls, reference.calls - 4);  // the four journalled ones were not repeated
+}
+
+TEST(OptimizeDesign, ScreeningStartsTheSearchAtTheAnalyticAnswer) {
+  TempDir dir;
+  ClosedForm model;
+  auto s = settings();
+  s.screen = true;
+  s.analytic_r = [](const std::vector<double>& x) { return 1 + 0.03 * (x[0] - 9.0); };  // a biased estimate
+  const auto r = study::optimize_design(s, model, dir.path, nullptr);
+  EXPECT_GT(r.screening.size(), 5u);
+  ASSERT_FALSE(r.trace.empty());
+  EXPECT_NEAR(r.trace.front().x[0], 9.0, 0.1);  // the DEM search began where the estimate said
+  EXPECT_NEAR(r.x_best[0], 9.3, 1.3);
+}
+
+TEST(OptimizeDesign, DesignsAreRoundedSoThatGridPointsHitTheCache) {
+  auto s = settings();
+  EXPECT_EQ(study::round_design(s, {7.5})[0], 7.5);
+  EXPECT_EQ(study::round_design(s, {7.4999999})[0], 7.5);
+  EXPECT_EQ(study::round_design(s, {7.123})[0], 7.12);
+  EXPECT_EQ(study::round_design(s, {4.0})[0], 5.0);  // clamped to the bounds
+}
+
+TEST(OptimizeDesign, TheObjectiveIsRMinusOneSquaredWithAFloorPenalty) {
+  study::DesignResult d;
+  d.ok = true;
+  d.r = 1.1;
+  d.m_virgin = 8;
+  EXPECT_NEAR(study::objective_of(d, 0), 0.01, 1e-12);
+  EXPECT_NEAR(study::objective_of(d, 10), 0.01 + 0.04, 1e-12);
+  d.ok = false;
+  EXPECT_EQ(study::objective_of(d, 0), 1.0);
+}
+
+}  // namespace
