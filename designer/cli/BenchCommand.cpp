@@ -98,7 +98,7 @@ double first_crossing(const std::vector<double>& x, const std::vector<double>& r
   return NAN;
 }
 
-int bench_optimize(int trials, double noise, double dz_max_mm, int max_evals) {
+int bench_optimize(int trials, double noise, double dz_max_mm, int max_evals, double r_tol) {
   params::Study study;
   std::vector<core::Issue> issues;
   params::set_parameter(study, "barrel.d_z_max_mm", core::format_number(dz_max_mm), "--dz-max", issues);
@@ -125,8 +125,11 @@ int bench_optimize(int trials, double noise, double dz_max_mm, int max_evals) {
       dz_max_mm, root, slope, core::format_number(noise), trials);
   fmt::print("goal: locate R = 1 within 0.5° using <= 40 % of a 1° grid sweep's 11 evaluations (<= 4.4)\n");
 
+  if (r_tol <= 0) r_tol = std::max(noise, 0.002);  // the tolerance at the noise, as docs/optimize.md advises
+  fmt::print("optimizer: bobyqa, stop at |R - 1| <= {}, at most {} evaluations, no replicates\n",
+             core::format_number(r_tol), max_evals);
   std::vector<double> evaluations, until_close;
-  int optimize_hits = 0, grid_hits = 0;
+  int optimize_hits = 0, line_hits = 0, grid_hits = 0;
   const fs::path dir = fs::temp_directory_path() / fmt::format("designer-bench-optimize-{}", ::getpid());
   std::mt19937 shifts(12345);
   std::uniform_real_distribution<double> shift_of(-4, 4);
@@ -140,11 +143,14 @@ int bench_optimize(int trials, double noise, double dz_max_mm, int max_evals) {
     s.upper = {15};
     s.resolution = {0.01};
     s.max_evaluations = max_evals;
+    s.r_tolerance = r_tol;
     s.replicates = 1;
     fs::remove_all(dir);
     const auto result = study::optimize_design(s, model, dir, nullptr);
     evaluations.push_back(double(result.trace.size()));
     optimize_hits += std::abs(result.x_best[0] - target) <= 0.5 ? 1 : 0;
+    const double located = std::isfinite(result.r_one_at) ? result.r_one_at : result.x_best[0];
+    line_hits += std::abs(located - target) <= 0.5 ? 1 : 0;
     // When the best design so far first came within 0.5° (what a user watching would need).
     double best = 1e300;
     double when = NAN;
@@ -168,14 +174,16 @@ int bench_optimize(int trials, double noise, double dz_max_mm, int max_evals) {
   const double median = evaluations[evaluations.size() / 2];
   fmt::print("{:<34} {:>12} {:>14}\n", "", "evaluations", "within 0.5°");
   fmt::print("{:<34} {:>12} {:>13.0f}%\n", "1° grid sweep, interpolated", 11, 100.0 * grid_hits / trials);
-  fmt::print("{:<34} {:>12.1f} {:>13.0f}%   (median; min {:.0f}, max {:.0f})\n", "optimize (bobyqa, until it stops)",
-             median, 100.0 * optimize_hits / trials, evaluations.front(), evaluations.back());
+  fmt::print("{:<34} {:>12.1f} {:>13.0f}%   (median; min {:.0f}, max {:.0f})\n", "optimize: best design", median,
+             100.0 * optimize_hits / trials, evaluations.front(), evaluations.back());
+  fmt::print("{:<34} {:>12.1f} {:>13.0f}%\n", "optimize: R = 1 of the local line", median, 100.0 * line_hits / trials);
   if (!until_close.empty()) {
     fmt::print("{:<34} {:>12.1f}    in {} of {} trials\n", "  best design first within 0.5° at",
                until_close[until_close.size() / 2], until_close.size(), trials);
   }
-  fmt::print("target (<= 4.4 evaluations and found): {}\n",
-             median <= 4.4 && optimize_hits * 2 > trials ? "met" : "MISSED");
+  const int hits = std::max(optimize_hits, line_hits);
+  fmt::print("target (median <= 4.4 evaluations, located at least as often as by the grid): {}\n",
+             median <= 4.4 && hits >= grid_hits ? "met" : "MISSED");
   return 0;
 }
 
@@ -200,6 +208,7 @@ Runner add_bench_command(CLI::App& app) {
   auto noise = std::make_shared<double>(0.02);
   auto dz_max = std::make_shared<double>(50);
   auto max_evals = std::make_shared<int>(20);
+  auto r_tol = std::make_shared<double>(0);
   optimize_bench->add_option("--trials", *trials, "noise realisations")
       ->check(CLI::Range(1, 10000))
       ->capture_default_str();
@@ -209,11 +218,12 @@ Runner add_bench_command(CLI::App& app) {
   optimize_bench->add_option("--dz-max", *dz_max, "filling-zone diameter, mm")
       ->check(CLI::Range(36.0, 80.0))
       ->capture_default_str();
+  optimize_bench->add_option("--r-tol", *r_tol, "the optimiser's |R - 1| tolerance (default: the noise)");
   optimize_bench->add_option("--max-evals", *max_evals, "the optimiser's budget")
       ->check(CLI::Range(3, 200))
       ->capture_default_str();
   return [=] {
-    if (optimize_bench->parsed()) return bench_optimize(*trials, *noise, *dz_max, *max_evals);
+    if (optimize_bench->parsed()) return bench_optimize(*trials, *noise, *dz_max, *max_evals, *r_tol);
     const fs::path dir = fs::temp_directory_path() / fmt::format("designer-bench-{}", ::getpid());
     fmt::print("designer bench geometry: default feed zone, STEP + STL (7 mm) + checks, {} run(s) each, {} cores\n",
                args->repeat, std::thread::hardware_concurrency());

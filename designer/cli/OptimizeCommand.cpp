@@ -14,6 +14,7 @@
 #include "designer/study/AnalyticFit.hpp"
 #include "designer/study/Optimize.hpp"
 #include "designer/study/OptimizeReport.hpp"
+#include "designer/study/Results.hpp"
 #include "designer/study/StudyLock.hpp"
 
 namespace designer::cli {
@@ -184,8 +185,13 @@ Runner add_optimize_command(CLI::App& app) {
         fmt::print(" {} = {}{}", s.names[i], core::format_number(result.x_best[i]),
                    std::isfinite(result.x_half_width[i]) ? fmt::format(" ± {:.2f}", result.x_half_width[i]) : "");
       }
-      fmt::print("\nR = {:.3f} ± {:.3f} (95 %, {} seeds); m_rev virgin {:.3f} g/rev, regrind {:.3f} g/rev\n", result.r,
-                 result.r_ci, result.replicates.size(), result.m_virgin, result.m_regrind);
+      fmt::print("\nR = {:.3f} ± {:.3f} (95 %, {} seed{}); m_rev virgin {:.3f} g/rev, regrind {:.3f} g/rev\n", result.r,
+                 result.r_ci, result.replicates.size(), result.replicates.size() == 1 ? "" : "s", result.m_virgin,
+                 result.m_regrind);
+      if (std::isfinite(result.r_one_at)) {
+        fmt::print("a line through the designs near the optimum crosses R = 1 at {} = {:.2f}\n", s.names[0],
+                   result.r_one_at);
+      }
       if (standard && standard->ok) {
         fmt::print("standard feed zone ({}): R = {:.3f} ± {:.3f}; m_rev virgin {:.3f} g/rev, regrind {:.3f} g/rev\n",
                    standard_label, standard->r, standard->r_ci, standard->m_virgin, standard->m_regrind);
@@ -205,6 +211,18 @@ Runner add_optimize_command(CLI::App& app) {
       input.analytic_r = s.analytic_r;
       input.analytic_note = note;
       input.command = command_line();
+      // A sweep of the same parameter at the same settings in this folder: its points join the plot.
+      if (s.names.size() == 1 && fs::exists(setup.out / "sweep.json")) {
+        const auto plan = study::load_plan(setup.out);
+        if (plan.axes.size() == 1 && plan.axes[0].key == s.names[0] &&
+            plan.fidelity == args->sweep.case_options.fidelity && plan.shape == args->sweep.case_options.shape &&
+            plan.rpm == setup.rpm && plan.seed == setup.seed) {
+          for (const auto& row : study::table(plan)) {
+            if (row.evaluation.form == "regrind" && std::isfinite(row.r))
+              input.sweep_points.emplace_back(row.evaluation.axis_values[0], row.r, row.r_ci);
+          }
+        }
+      }
       (void)study::write_optimum_report(input, say_line);
     }
     return std::isfinite(result.r) ? 0 : static_cast<int>(core::ExitCode::design_failed);

@@ -67,7 +67,7 @@ class DemEvaluator final : public DesignEvaluator {
       }
       if (!o.has_value()) {
         if (!d.reason.empty()) d.reason += "; ";
-        d.reason += fmt::format("{}: {}{}", row.evaluation.material, o.status, o.reason.empty() ? "" : " " + o.reason);
+        d.reason += fmt::format("{}: {}{}", row.evaluation.material, o.status, o.reason.empty() ? "" : ": " + o.reason);
       }
     }
     for (auto& d : out) d.ok = std::isfinite(d.r) && d.reason.empty();
@@ -126,13 +126,19 @@ std::pair<double, double> mean_ci(const std::vector<double>& v) {
   return {mean, metrics::t975(int(v.size()) - 1) * sd / std::sqrt(double(v.size()))};
 }
 
-// Half-widths of x from R's interval and the local slope of R: a least-squares plane through
-// the evaluated designs nearest the optimum (at least n + 2 of them, within a quarter of the
-// ranges). NaN where the slope is not resolved above its own noise.
-std::vector<double> x_half_widths(const OptimizeSettings& s, const std::vector<TracePoint>& trace,
-                                  const std::vector<double>& best, double r_ci) {
+// A least-squares plane R = a + sum b_i (x_i - best_i) through the distinct evaluated designs
+// nearest the optimum (within a quarter of each range; at least n + 2 of them): the local
+// slope of R, and in one dimension where the plane crosses R = 1.
+struct LocalFit {
+  bool ok = false;
+  double a = NAN;
+  std::vector<double> b;
+  size_t points = 0;
+};
+
+LocalFit local_fit(const OptimizeSettings& s, const std::vector<TracePoint>& trace, const std::vector<double>& best) {
   const size_t n = best.size();
-  std::vector<double> out(n, NAN);
+  LocalFit fit;
   std::vector<const TracePoint*> near;
   for (const auto& t : trace) {
     if (!t.result.ok) continue;
@@ -142,8 +148,9 @@ std::vector<double> x_half_widths(const OptimizeSettings& s, const std::vector<T
         std::find_if(near.begin(), near.end(), [&](const TracePoint* p) { return p->x == t.x; }) == near.end())
       near.push_back(&t);
   }
-  if (near.size() < n + 2 || !std::isfinite(r_ci)) return out;
-  // Normal equations of R = a + sum b_i (x_i - best_i), solved by Gauss elimination.
+  fit.points = near.size();
+  if (near.size() < n + 2) return fit;
+  // Normal equations, solved by Gauss–Jordan elimination with partial pivoting.
   const size_t m = n + 1;
   std::vector<std::vector<double>> a(m, std::vector<double>(m + 1, 0.0));
   for (const auto* p : near) {
@@ -158,7 +165,7 @@ std::vector<double> x_half_widths(const OptimizeSettings& s, const std::vector<T
     size_t pivot = c;
     for (size_t r = c + 1; r < m; ++r)
       if (std::abs(a[r][c]) > std::abs(a[pivot][c])) pivot = r;
-    if (std::abs(a[pivot][c]) < 1e-12) return out;
+    if (std::abs(a[pivot][c]) < 1e-12) return fit;
     std::swap(a[c], a[pivot]);
     for (size_t r = 0; r < m; ++r) {
       if (r == c) continue;
@@ -166,11 +173,10 @@ std::vector<double> x_half_widths(const OptimizeSettings& s, const std::vector<T
       for (size_t k = c; k <= m; ++k) a[r][k] -= f * a[c][k];
     }
   }
-  for (size_t i = 0; i < n; ++i) {
-    const double slope = a[i + 1][m] / a[i + 1][i + 1];
-    if (std::abs(slope) > 1e-12) out[i] = r_ci / std::abs(slope);
-  }
-  return out;
+  fit.a = a[0][m] / a[0][0];
+  for (size_t i = 0; i < n; ++i) fit.b.push_back(a[i + 1][m] / a[i + 1][i + 1]);
+  fit.ok = true;
+  return fit;
 }
 
 json optimize_json(const OptimizeSettings& s, const OptimizeResult& r) {
@@ -200,6 +206,7 @@ json optimize_json(const OptimizeSettings& s, const OptimizeResult& r) {
           {"stop_reason", r.stop_reason},
           {"x_best", r.x_best},
           {"x_half_width", half},
+          {"r_one_at", num(r.r_one_at)},
           {"r", num(r.r)},
           {"r_ci", num(r.r_ci)},
           {"m_virgin_g", num(r.m_virgin)},
@@ -407,7 +414,20 @@ OptimizeResult optimize_design(const OptimizeSettings& s, DesignEvaluator& evalu
       result.m_regrind_ci = best->result.m_regrind_ci;
     }
   }
-  result.x_half_width = x_half_widths(s, result.trace, result.x_best, result.r_ci);
+  // Uncertainty of the optimum from R's interval and the local slope; in one dimension also
+  // where the local line crosses R = 1, which averages the noise of several designs.
+  const auto fit = local_fit(s, result.trace, result.x_best);
+  result.x_half_width.assign(n, NAN);
+  if (fit.ok) {
+    for (size_t i = 0; i < n; ++i) {
+      if (std::abs(fit.b[i]) > 1e-12 && std::isfinite(result.r_ci))
+        result.x_half_width[i] = result.r_ci / std::abs(fit.b[i]);
+    }
+    if (n == 1 && std::abs(fit.b[0]) > 1e-12) {
+      const double x = result.x_best[0] + (1 - fit.a) / fit.b[0];
+      if (x >= s.lower[0] && x <= s.upper[0]) result.r_one_at = x;
+    }
+  }
 
   core::write_file_atomic(result.folder / "result.json", optimize_json(s, result).dump(2) + "\n");
   core::write_file_atomic(result.folder / "trace.csv", trace_csv(s, result));
@@ -435,6 +455,7 @@ OptimizeResult load_optimize_result(const fs::path& out) {
   r.x_best = j.at("x_best").get<std::vector<double>>();
   for (const auto& h : j.at("x_half_width")) r.x_half_width.push_back(h.is_number() ? h.get<double>() : NAN);
   r.r = num_of(j, "r"), r.r_ci = num_of(j, "r_ci");
+  r.r_one_at = num_of(j, "r_one_at");
   r.m_virgin = num_of(j, "m_virgin_g"), r.m_virgin_ci = num_of(j, "m_virgin_ci_g");
   r.m_regrind = num_of(j, "m_regrind_g"), r.m_regrind_ci = num_of(j, "m_regrind_ci_g");
   for (const auto& t : j.at("trace")) {

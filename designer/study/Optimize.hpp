@@ -87,6 +87,9 @@ struct OptimizeResult {
   std::string stop_reason;
   std::vector<double> x_best;
   std::vector<double> x_half_width;  ///< from R's interval and the local slope; NaN: not estimated
+  /// One parameter: where a line through the designs near the optimum crosses R = 1 (it
+  /// averages their noise); NaN if it does not within the bounds or there are too few.
+  double r_one_at = NAN;
   std::vector<DesignResult> replicates;
   double r = NAN, r_ci = NAN;  ///< mean of the replicates, 95 % t-interval
   double m_virgin = NAN, m_virgin_ci = NAN, m_regrind = NAN, m_regrind_ci = NAN;

@@ -112,17 +112,24 @@ std::string space_plot(const OptimumReportInput& in) {
     for (const auto& t : r.trace) {
       if (t.result.ok) points[t.x[0]] = &t.result;
     }
-    report::Series dem{"DEM (95 %)", {}, {}, "#d62728", true, false, {}};
+    report::Series dem{"optimiser's DEM (95 %)", {}, {}, "#d62728", true, false, {}};
     for (const auto& [x, d] : points) dem.x.push_back(x), dem.y.push_back(d->r), dem.y_err.push_back(d->r_ci);
+    // The sweep's own points of the same parameter in the same folder, where they are not the optimiser's.
+    report::Series sweep{"sweep's DEM (95 %)", {}, {}, "#ff7f0e", true, false, {}};
+    for (const auto& [x, value, ci] : in.sweep_points) {
+      if (!points.count(x)) sweep.x.push_back(x), sweep.y.push_back(value), sweep.y_err.push_back(ci);
+    }
+    if (!sweep.x.empty()) spec.series.push_back(sweep);
     spec.series.push_back(dem);
     if (std::isfinite(r.r) && !r.x_best.empty()) {
-      spec.series.push_back({fmt::format("optimum, {} seeds", r.replicates.size()),
-                             {r.x_best[0]},
-                             {r.r},
-                             "#111111",
-                             true,
-                             false,
-                             {r.r_ci}});
+      spec.series.push_back(
+          {r.replicates.size() == 1 ? std::string("optimum") : fmt::format("optimum, {} seeds", r.replicates.size()),
+           {r.x_best[0]},
+           {r.r},
+           "#111111",
+           true,
+           false,
+           {r.r_ci}});
     }
     if (in.analytic_r) {
       report::Series est{"analytic estimate", {}, {}, "#1f77b4", false, true, {}};
@@ -224,9 +231,13 @@ ReportFiles write_optimum_report(const OptimumReportInput& in, const Say& say, b
                                                                          r.x_half_width[i])
                                                            : "");
     }
-    html +=
-        fmt::format("R = <b>{}</b> (mean of {} seeds, 95 %); m_rev virgin {} g/rev, regrind {} g/rev.", pm(r.r, r.r_ci),
-                    r.replicates.size(), pm(r.m_virgin, r.m_virgin_ci), pm(r.m_regrind, r.m_regrind_ci));
+    html += fmt::format("R = <b>{}</b> ({}, 95 %); m_rev virgin {} g/rev, regrind {} g/rev.", pm(r.r, r.r_ci),
+                        r.replicates.size() == 1 ? "one seed" : fmt::format("mean of {} seeds", r.replicates.size()),
+                        pm(r.m_virgin, r.m_virgin_ci), pm(r.m_regrind, r.m_regrind_ci));
+    if (std::isfinite(r.r_one_at)) {
+      html += fmt::format(" A line through the designs near it crosses R = 1 at {} = {:.2f}.", xml_escape(r.names[0]),
+                          r.r_one_at);
+    }
   } else {
     html += "No evaluated design has R: every evaluation failed. The trace below says why.";
   }
@@ -293,13 +304,15 @@ ReportFiles write_optimum_report(const OptimumReportInput& in, const Say& say, b
 
   html +=
       "<h2>Evaluations</h2>\n<table><tr><th>#</th><th class=\"l\">design</th><th>R</th><th>± 95 %</th>"
-      "<th>m_rev virgin</th><th>m_rev regrind</th><th>objective</th><th class=\"l\">status</th></tr>\n";
+      "<th>m_rev virgin</th><th>m_rev regrind</th><th>R estimate</th><th>objective</th><th "
+      "class=\"l\">status</th></tr>\n";
   const auto row = [&](const std::string& what, const TracePoint& t) {
     html += fmt::format(
-        "<tr><td>{}</td><td class=\"l\">{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td>"
+        "<tr><td>{}</td><td class=\"l\">{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td>"
         "<td class=\"l{}\">{}</td></tr>\n",
         what, xml_escape(t.result.label), number_cell(t.result.r), number_cell(t.result.r_ci),
-        number_cell(t.result.m_virgin), number_cell(t.result.m_regrind), number_cell(t.objective, "{:.4g}"),
+        number_cell(t.result.m_virgin), number_cell(t.result.m_regrind),
+        number_cell(in.analytic_r ? in.analytic_r(t.x) : NAN), number_cell(t.objective, "{:.4g}"),
         t.result.ok ? "" : " fail",
         t.result.ok ? (t.replayed ? "ok (from the journal)" : "ok") : xml_escape(t.result.reason));
   };

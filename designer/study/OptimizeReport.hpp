@@ -8,6 +8,7 @@
 #include <functional>
 #include <optional>
 #include <string>
+#include <tuple>
 #include <vector>
 
 #include "designer/params/Study.hpp"
@@ -26,6 +27,8 @@ struct OptimumReportInput {
   std::function<double(const std::vector<double>&)> analytic_r;
   std::string analytic_note;  ///< how the estimate was fitted, and how well it predicts
   std::string command;
+  /// R of a sweep in the same folder over the same single parameter: x, R, its 95 % half-width.
+  std::vector<std::tuple<double, double, double>> sweep_points;
 };
 
 ReportFiles write_optimum_report(const OptimumReportInput& input, const Say& say, bool want_pdf = true);
