@@ -119,6 +119,16 @@ Runner add_optimize_command(CLI::App& app) {
     s.seed = setup.seed;
     s.virgin_floor_g = args->virgin_floor;
     s.screen = args->screen == "analytic";
+    if (s.seed + s.replicates - 1 > 100000) {
+      throw core::InputError(
+          "--replicates", fmt::format("= {}: with --seed {} the replicates' seeds pass 100000", s.replicates, s.seed));
+    }
+    params::Study base = study;
+    base.sweep.clear();
+    s.context =
+        fmt::format("{}\n{}\n{}\nshape={} fidelity={} rpm={}", params::dump_study(base),
+                    materials::dump_material(*virgin), materials::dump_material(*regrind),
+                    args->sweep.case_options.shape, args->sweep.case_options.fidelity, core::format_number(setup.rpm));
     s.description =
         fmt::format("{} fidelity, {} particles, {} rpm, {} and {}, {} rank{} per run",
                     args->sweep.case_options.fidelity, args->sweep.case_options.shape, core::format_number(setup.rpm),
@@ -135,7 +145,8 @@ Runner add_optimize_command(CLI::App& app) {
 
     // The analytic estimate, fitted to the DEM values already in the results tree.
     const estimate::Settings analytic;
-    const auto fits = study::fit_to_results(setup.out, setup.materials, analytic);
+    const auto fits = study::fit_to_results(setup.out, setup.materials, analytic, args->sweep.case_options.fidelity,
+                                            args->sweep.case_options.shape);
     std::string note = "Analytic estimate (docs/estimate.md): ";
     for (const auto& f : fits) {
       note += f.fit.points == 0 ? fmt::format("{} factor 1 (no DEM values to fit); ", f.material)
@@ -157,7 +168,7 @@ Runner add_optimize_command(CLI::App& app) {
     try {
       auto evaluator = study::dem_evaluator(setup, s.names, *backend, say_line);
       result = study::optimize_design(s, *evaluator, setup.out, say_line);
-      if (!args->no_standard && !result.x_best.empty()) {
+      if (!args->no_standard && std::isfinite(result.r)) {
         // The standard feed zone at the same settings: the optimum's values with D_Z,max = 38 mm.
         std::vector<std::string> names = s.names;
         std::vector<double> x = result.x_best;

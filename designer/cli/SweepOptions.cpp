@@ -24,7 +24,7 @@ void add_axis(params::Study& study, const std::string& key, const std::string& s
               std::vector<core::Issue>& issues) {
   const auto* info = params::resolve_parameter(key);
   if (info == nullptr) {
-    issues.push_back({flag, fmt::format("unknown parameter '{}' (see designer params)", key)});
+    issues.push_back({flag, params::unresolved_message(key)});
     return;
   }
   const std::string canonical(info->key);

@@ -40,7 +40,13 @@ void remove_stale_staging(const fs::path& destination) {
       if (pid <= 0 || owner != host || pid == ::getpid()) continue;
       if (::kill(static_cast<pid_t>(pid), 0) != 0 && errno == ESRCH) {
         std::error_code ignored;
-        fs::remove_all(entry.path(), ignored);
+        // A set-aside folder whose commit died between its two renames is the only copy of
+        // the previous result: it goes back. Everything else is debris.
+        if (prefix.ends_with(".old-") && !fs::exists(destination)) {
+          fs::rename(entry.path(), destination, ignored);
+        } else {
+          fs::remove_all(entry.path(), ignored);
+        }
       }
     }
   }

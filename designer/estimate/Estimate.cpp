@@ -23,8 +23,9 @@ double conveying_angle(double bore, double mean_diameter, double helix, double f
                        double width) {
   // Tadmor & Gogos §9.10, no pressure rise along the section (a grooved feed conveys
   // independently of back pressure): cos(theta) = K sin(theta) + M.
-  const double k =
-      (mean_diameter / bore) * (std::sin(helix) + f_s * std::cos(helix)) / (std::cos(helix) - f_s * std::sin(helix));
+  const double grip = std::cos(helix) - f_s * std::sin(helix);
+  if (grip <= 0) return 0.0;  // a helix this steep locks the plug to the screw
+  const double k = (mean_diameter / bore) * (std::sin(helix) + f_s * std::cos(helix)) / grip;
   const double m = (f_s / f_b) * std::sin(helix) * (k + 1.0 / std::tan(helix)) * (1.0 + 2.0 * depth / width);
   const double c = m / std::sqrt(1.0 + k * k);
   if (c >= 1.0) return 0.0;  // no solution: the plug turns with the screw
@@ -79,7 +80,8 @@ Estimate estimate(const params::FeedZoneSpec& d, const materials::Material& mate
     // turns more of the thrust into pressure, a shallow one loses it to friction.
     const double phi = d.barrel.phi_z;
     e.cone_pressure_pa = s.thrust_pressure * std::sin(phi) / (std::sin(phi) + f_wall * std::cos(phi));
-    e.available = 1.0 / (1.0 - bulk_strain(material, e.cone_pressure_pa));
+    // A strain near 1 would be a solid block: the compression curve never gets there.
+    e.available = 1.0 / (1.0 - std::min(bulk_strain(material, e.cone_pressure_pa), 0.9));
   }
   e.densification = std::min(e.demand, e.available);
   e.limited_by = e.available < e.demand ? "cone pressure" : "filling zone";

@@ -56,7 +56,17 @@ void append_journal(const std::filesystem::path& path, const Problem& problem, c
   json named = json::object();
   for (size_t i = 0; i < problem.names.size() && i < e.x.size(); ++i) named[problem.names[i]] = e.x[i];
   j["variables"] = named;
+  // A line cut short by a kill must not swallow this one: start on a fresh line.
+  bool cut = false;
+  {
+    std::ifstream in(path, std::ios::binary | std::ios::ate);
+    if (in && in.tellg() > 0) {
+      in.seekg(-1, std::ios::end);
+      cut = in.get() != '\n';
+    }
+  }
   std::ofstream out(path, std::ios::app);
+  if (cut) out << "\n";
   out << j.dump() << "\n";
   out.flush();
   if (!out) throw std::runtime_error(fmt::format("{}: cannot append to the optimiser journal", path.string()));
@@ -155,7 +165,11 @@ Result minimize(const Objective& objective, const Problem& problem, const std::f
   opt.set_upper_bounds(problem.upper);
   opt.set_min_objective(evaluate, &state);
   opt.set_maxeval(problem.max_evaluations);
-  opt.set_xtol_abs(problem.xtol_abs);
+  if (problem.xtol_each.size() == n) {
+    opt.set_xtol_abs(problem.xtol_each);
+  } else {
+    opt.set_xtol_abs(problem.xtol_abs);
+  }
   if (problem.ftol_abs > 0) opt.set_ftol_abs(problem.ftol_abs);
   opt.set_stopval(problem.stop_value);
   if (!problem.initial_step.empty()) opt.set_initial_step(problem.initial_step);

@@ -25,10 +25,11 @@ struct Problem {
   std::vector<double> initial_step;  ///< empty = NLopt's default
   Algorithm algorithm = Algorithm::bobyqa;
   int max_evaluations = 30;
-  double xtol_abs = 1e-3;        ///< per variable; set above the objective's noise
-  double ftol_abs = 0;           ///< 0 = off
-  double stop_value = -1e300;    ///< stop once f <= this (a good-enough fit)
-  double failure_penalty = 1e6;  ///< objective of an evaluation that failed
+  double xtol_abs = 1e-3;         ///< per variable; set above the objective's noise
+  std::vector<double> xtol_each;  ///< one per variable (overrides xtol_abs when given)
+  double ftol_abs = 0;            ///< 0 = off
+  double stop_value = -1e300;     ///< stop once f <= this (a good-enough fit)
+  double failure_penalty = 1e6;   ///< objective of an evaluation that failed
 };
 
 /// One evaluation: the point, the value (penalty if it failed) and a note (e.g. run folder).

@@ -110,6 +110,17 @@ const ParameterInfo* resolve_parameter(std::string_view key) {
   return found;
 }
 
+std::string unresolved_message(std::string_view key) {
+  std::string candidates;
+  for (const auto& info : kParameters) {
+    if (info.key.size() > key.size() && info.key.ends_with(key) && info.key[info.key.size() - key.size() - 1] == '.') {
+      candidates += fmt::format("{}{}", candidates.empty() ? "" : ", ", info.key);
+    }
+  }
+  if (candidates.empty()) return fmt::format("unknown parameter '{}' (see designer params)", key);
+  return fmt::format("'{}' is ambiguous: say which of {}", key, candidates);
+}
+
 std::string format_value(const ParameterInfo& info, double value) {
   switch (info.type) {
     case ParameterType::flag:

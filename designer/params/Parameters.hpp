@@ -34,6 +34,10 @@ struct ParameterInfo {
 /// that is unique ("phi_z_deg" for "barrel.phi_z_deg"); nullptr if none or ambiguous.
 [[nodiscard]] const ParameterInfo* resolve_parameter(std::string_view key);
 
+/// Why resolve_parameter found nothing: "unknown parameter 'k' (see designer params)", or
+/// that a short name is ambiguous, with the full names it could mean.
+[[nodiscard]] std::string unresolved_message(std::string_view key);
+
 /// The value as it is written in a study file ("35", "true").
 [[nodiscard]] std::string format_value(const ParameterInfo& info, double value);
 

@@ -235,7 +235,7 @@ void set_parameter(Study& study, std::string_view key, std::string_view text, st
                    std::vector<Issue>& issues) {
   const ParameterInfo* info = resolve_parameter(key);
   if (info == nullptr) {
-    issues.push_back({std::string(where), fmt::format("unknown parameter '{}' (see designer params)", key)});
+    issues.push_back({std::string(where), unresolved_message(key)});
     return;
   }
   key = info->key;  // the canonical name, for the record and the sweep axis it replaces

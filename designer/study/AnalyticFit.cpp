@@ -11,11 +11,16 @@ namespace designer::study {
 namespace fs = std::filesystem;
 
 std::vector<MaterialFit> fit_to_results(const fs::path& out, const std::vector<materials::Material>& materials,
-                                        const estimate::Settings& settings) {
+                                        const estimate::Settings& settings, const std::string& fidelity,
+                                        const std::string& shape) {
   std::vector<MaterialFit> fits;
   for (const auto& m : materials) fits.push_back({m.name, {}, {}, {}, {}});
   if (fs::exists(out / "sweep.json")) {
     const Plan plan = load_plan(out);
+    if ((!fidelity.empty() && plan.fidelity != fidelity) || (!shape.empty() && plan.shape != shape)) {
+      for (auto& f : fits) f.fit = estimate::fit_factor({}, {});
+      return fits;
+    }
     estimate::Settings unit = settings;
     unit.factor = 1;
     for (const auto& row : table(plan)) {

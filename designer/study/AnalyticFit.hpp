@@ -21,11 +21,13 @@ struct MaterialFit {
   std::vector<double> dem, estimated;  ///< g/rev: DEM, and the estimate at factor 1
 };
 
-/// One fit per material from the sweep in `out` (sweep.json and its run folders); materials
-/// without DEM values get factor 1 and zero points. Reads files only.
+/// One fit per material from the sweep in `out` (sweep.json and its run folders), if that
+/// sweep ran at `fidelity` with `shape` (empty: any); materials without DEM values get factor
+/// 1 and zero points. Reads files only.
 [[nodiscard]] std::vector<MaterialFit> fit_to_results(const std::filesystem::path& out,
                                                       const std::vector<materials::Material>& materials,
-                                                      const estimate::Settings& settings);
+                                                      const estimate::Settings& settings,
+                                                      const std::string& fidelity = {}, const std::string& shape = {});
 
 /// The factor of `material` in `fits` (1 if it has none).
 [[nodiscard]] double factor_of(const std::vector<MaterialFit>& fits, const std::string& material);

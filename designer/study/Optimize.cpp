@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <fstream>
 #include <map>
 #include <nlohmann/json.hpp>
 #include <numeric>
@@ -280,6 +281,7 @@ OptimizeResult optimize_design(const OptimizeSettings& s, DesignEvaluator& evalu
   result.upper = s.upper;
   result.algorithm = std::string(optimize::algorithm_name(s.algorithm));
   result.description = s.description;
+  result.seed = s.seed;
   const json identity = {{"names", s.names},
                          {"lower", s.lower},
                          {"upper", s.upper},
@@ -292,7 +294,8 @@ OptimizeResult optimize_design(const OptimizeSettings& s, DesignEvaluator& evalu
                          {"seed", s.seed},
                          {"virgin_floor_g", s.virgin_floor_g},
                          {"screen", s.screen},
-                         {"description", s.description}};
+                         {"description", s.description},
+                         {"context", core::content_hash(s.context)}};
   result.folder = out / "optimize" / core::content_hash(identity.dump()).substr(0, 12);
   fs::create_directories(result.folder);
   core::write_file_atomic(result.folder / "settings.json", identity.dump(2) + "\n");
@@ -313,7 +316,17 @@ OptimizeResult optimize_design(const OptimizeSettings& s, DesignEvaluator& evalu
 
   // Screening: the analytic model is searched globally first (milliseconds per design), and
   // the DEM search starts at its answer with smaller steps.
-  if (s.screen && s.analytic_r) {
+  // The start it found is kept in the run's folder: a restart must begin where the journal did,
+  // even if the estimate's fit has changed since (a sweep added points).
+  const json saved_start = read_json(result.folder / "start.json");
+  if (s.screen && !saved_start.is_null() && saved_start.contains("x0")) {
+    problem.x0 = saved_start.at("x0").get<std::vector<double>>();
+    for (auto& step : problem.initial_step) step /= 2;
+    for (const auto& p : saved_start.value("screening", json::array())) {
+      result.screening.push_back({p.at("x").get<std::vector<double>>(), num_of(p, "r_estimate")});
+    }
+    if (say) say(fmt::format("screening: the start of this run, {}", label_of(s.names, problem.x0)));
+  } else if (s.screen && s.analytic_r) {
     optimize::Problem screen = problem;
     screen.algorithm = optimize::Algorithm::direct_l;
     screen.max_evaluations = 200;
@@ -329,19 +342,30 @@ OptimizeResult optimize_design(const OptimizeSettings& s, DesignEvaluator& evalu
         screen);
     problem.x0 = round_design(s, found.x);
     for (auto& step : problem.initial_step) step /= 2;
+    json screening = json::array();
+    for (const auto& [x, r] : result.screening) screening.push_back({{"x", x}, {"r_estimate", r}});
+    core::write_file_atomic(result.folder / "start.json",
+                            json{{"x0", problem.x0}, {"screening", screening}}.dump() + "\n");
     if (say)
       say(fmt::format("screening with the analytic model: {} estimates, start at {}", result.screening.size(),
                       label_of(s.names, problem.x0)));
   }
 
-  const auto xtol = [&] {
-    std::vector<double> t;
-    for (size_t i = 0; i < n; ++i) t.push_back(s.xtol_fraction * (s.upper[i] - s.lower[i]));
-    return t;
-  }();
-  problem.xtol_abs = *std::min_element(xtol.begin(), xtol.end());
+  for (size_t i = 0; i < n; ++i) problem.xtol_each.push_back(s.xtol_fraction * (s.upper[i] - s.lower[i]));
 
-  std::map<std::vector<double>, DesignResult> results;  // by rounded x, from the journal's notes too
+  // Designs already evaluated, by rounded x: from the journal (a resumed run answers a design
+  // NLopt asks for again as the uninterrupted run did) and from this run.
+  std::map<std::vector<double>, DesignResult> results;
+  {
+    std::ifstream journal(result.folder / "journal.jsonl");
+    std::string line;
+    while (std::getline(journal, line)) {
+      const json j = json::parse(line, nullptr, false);
+      if (j.is_discarded() || !j.contains("x") || !j.contains("note")) continue;
+      const json note = json::parse(j.at("note").get<std::string>(), nullptr, false);
+      if (note.is_object()) results[round_design(s, j.at("x").get<std::vector<double>>())] = result_from(note);
+    }
+  }
   const optimize::Objective objective = [&](const std::vector<double>& raw) -> optimize::Outcome {
     const auto x = round_design(s, raw);
     DesignResult d;
@@ -451,6 +475,7 @@ OptimizeResult load_optimize_result(const fs::path& out) {
   r.lower = j.at("lower").get<std::vector<double>>();
   r.upper = j.at("upper").get<std::vector<double>>();
   r.algorithm = j.value("algorithm", "");
+  r.seed = j.value("seed", 1);
   r.description = j.value("description", "");
   r.x_best = j.at("x_best").get<std::vector<double>>();
   for (const auto& h : j.at("x_half_width")) r.x_half_width.push_back(h.is_number() ? h.get<double>() : NAN);

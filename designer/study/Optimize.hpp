@@ -67,7 +67,11 @@ struct OptimizeSettings {
   /// Low-fidelity R(x) for screening (--screen analytic) and the report's surface; may be empty.
   std::function<double(const std::vector<double>&)> analytic_r;
   bool screen = false;      ///< search the analytic model first and start the DEM there
-  std::string description;  ///< fidelity, shape, materials...: part of the run's identity
+  std::string description;  ///< fidelity, shape, materials...: shown in reports
+  /// Everything else that makes an evaluation (the base design, the material files, the case
+  /// settings), as text: part of the run's identity, so that other inputs never replay this
+  /// run's journal.
+  std::string context;
 };
 
 struct TracePoint {
@@ -82,6 +86,7 @@ struct OptimizeResult {
   std::vector<std::string> names;  ///< as in the settings
   std::vector<double> lower, upper;
   std::string algorithm, description;
+  int seed = 1;  ///< of the search; replicate k used seed + k
   std::vector<TracePoint> trace;
   std::vector<std::pair<std::vector<double>, double>> screening;  ///< x, R estimate
   std::string stop_reason;

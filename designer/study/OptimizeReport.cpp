@@ -322,7 +322,7 @@ ReportFiles write_optimum_report(const OptimumReportInput& in, const Say& say, b
     t.x = r.x_best;
     t.result = r.replicates[i];
     t.objective = NAN;
-    row(fmt::format("seed {}", i + 1), t);
+    row(fmt::format("seed {}", r.seed + int(i)), t);
   }
   html += "</table>\n<p class=\"note\">Also as <a href=\"../../optimize/" + r.folder.filename().string() +
           "/trace.csv\">trace.csv</a>.</p>\n";

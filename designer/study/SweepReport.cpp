@@ -312,7 +312,10 @@ ReportFiles write_sweep_report(const Plan& p, const Say& say, bool want_pdf) {
   if (want_pdf && page::print_pdf(dir / "index.html", dir / "report.pdf")) files.pdf = destination / "report.pdf";
   // The optimum's report (designer optimize) lives in report/optimum/ and outlives this one.
   std::error_code ec;
-  if (fs::is_directory(destination / "optimum")) fs::rename(destination / "optimum", dir / "optimum", ec);
+  // Copied, not moved: a kill before the commit leaves the old report, optimum included.
+  if (fs::is_directory(destination / "optimum")) {
+    fs::copy(destination / "optimum", dir / "optimum", fs::copy_options::recursive, ec);
+  }
   staging.commit();
   files.index = destination / "index.html";
   if (say)

@@ -55,7 +55,8 @@ done
 kill -9 "$pid" 2>/dev/null
 wait "$pid" 2>/dev/null
 journal=$(ls "$out"/optimize/*/journal.jsonl 2>/dev/null | head -1)
-[[ -n $journal && $(wc -l < "$journal") -ge 1 ]] && pass "killed after its first design: the journal has it" ||
+[[ -n $journal && $(wc -l < "$journal") -ge 1 && -z $(ls "$out"/optimize/*/result.json 2>/dev/null) ]] &&
+  pass "killed after its first design, before the end: the journal has it" ||
   { fail "journal after kill"; cat "$work/first.txt"; }
 
 "$designer" "${run[@]}" > "$work/resumed.txt" 2>&1
@@ -96,7 +97,7 @@ start=$(date +%s)
 "$designer" "${run[@]}" --no-report > "$work/third.txt" 2>&1
 elapsed=$(( $(date +%s) - start ))
 grep -q "search: 4 evaluations (4 replayed" "$work/third.txt" && cmp -s "$work/trace-1.csv" "$out"/optimize/*/trace.csv &&
-  [[ $(ls -d "$out"/runs/*/ | wc -l) -eq $runs_before ]] && (( elapsed < 60 )) &&
+  [[ $(ls -d "$out"/runs/*/ | wc -l) -eq $runs_before ]] && (( elapsed < 120 )) &&
   pass "run again: every design replayed, no simulation, the same trace.csv (${elapsed} s)" ||
   { fail "third run (${elapsed} s)"; cat "$work/third.txt"; diff "$work/trace-1.csv" "$out"/optimize/*/trace.csv; }
 

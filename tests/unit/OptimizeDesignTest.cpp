@@ -9,7 +9,9 @@
 #include <random>
 
 #include "designer/core/Interrupt.hpp"
+#include "designer/params/Study.hpp"
 #include "designer/study/Optimize.hpp"
+#include "designer/study/OptimizeReport.hpp"
 
 namespace {
 
@@ -143,6 +145,46 @@ TEST(OptimizeDesign, AnInterruptedRunResumesOnTheSamePathWithoutRepeatingEvaluat
   EXPECT_EQ(second.calls, reference.calls - 4);  // the four journalled ones were not repeated
 }
 
+TEST(OptimizeDesign, AResumedRunAnswersARevisitedDesignAsTheUninterruptedRunDid) {
+  // A coarse resolution makes NLopt's points fall on designs it has had before, failing ones
+  // included: a resumed run must take those from the journal, not evaluate them again.
+  auto s = settings();
+  s.resolution = {0.5};
+  s.r_tolerance = 0.001;
+  s.max_evaluations = 14;
+  s.replicates = 1;
+  TempDir whole, parts;
+  ClosedForm reference;
+  reference.root = 13.2;
+  const auto uninterrupted = study::optimize_design(s, reference, whole.path, nullptr);
+  ASSERT_LT(size_t(reference.calls), uninterrupted.trace.size());  // there were revisits
+  ClosedForm first;
+  first.root = 13.2;
+  first.interrupt_after = 3;
+  EXPECT_THROW((void)study::optimize_design(s, first, parts.path, nullptr), core::Interrupted);
+  ClosedForm second;
+  second.root = 13.2;
+  const auto resumed = study::optimize_design(s, second, parts.path, nullptr);
+  ASSERT_EQ(resumed.trace.size(), uninterrupted.trace.size());
+  for (size_t i = 0; i < resumed.trace.size(); ++i) EXPECT_EQ(resumed.trace[i].x, uninterrupted.trace[i].x) << i;
+  EXPECT_EQ(first.calls + second.calls, reference.calls);
+}
+
+TEST(OptimizeDesign, OneParameterGetsTheLocalLinesRootAndAnUncertainty) {
+  TempDir dir;
+  ClosedForm model;
+  model.noise = 0;  // R = 1 + 0.03 (x - 9.3) exactly
+  auto s = settings();
+  s.r_tolerance = 0.0001;
+  s.replicates = 2;
+  const auto r = study::optimize_design(s, model, dir.path, nullptr);
+  ASSERT_TRUE(std::isfinite(r.r_one_at));
+  EXPECT_NEAR(r.r_one_at, 9.3, 0.01);
+  // ± R's interval over the slope; with two identical replicates R's interval is 0.
+  ASSERT_EQ(r.x_half_width.size(), 1u);
+  EXPECT_NEAR(r.x_half_width[0], r.r_ci / 0.03, 1e-6);
+}
+
 TEST(OptimizeDesign, ScreeningStartsTheSearchAtTheAnalyticAnswer) {
   TempDir dir;
   ClosedForm model;
@@ -154,6 +196,72 @@ TEST(OptimizeDesign, ScreeningStartsTheSearchAtTheAnalyticAnswer) {
   ASSERT_FALSE(r.trace.empty());
   EXPECT_NEAR(r.trace.front().x[0], 9.0, 0.1);  // the DEM search began where the estimate said
   EXPECT_NEAR(r.x_best[0], 9.3, 1.3);
+}
+
+// Two parameters: R = 1 on a line; the search must end on (near) it, inside the bounds.
+class Plane : public study::DesignEvaluator {
+ public:
+  std::vector<study::DesignResult> evaluate(const std::vector<std::vector<double>>& designs, int /*seed*/) override {
+    std::vector<study::DesignResult> out;
+    for (const auto& x : designs) {
+      study::DesignResult d;
+      d.ok = true;
+      d.r = truth(x);
+      d.r_ci = 0.01;
+      d.m_virgin = 10, d.m_regrind = 10 * d.r;
+      out.push_back(d);
+    }
+    return out;
+  }
+  static double truth(const std::vector<double>& x) { return 1 + 0.03 * (x[0] - 12) + 0.01 * (x[1] - 50); }
+};
+
+TEST(OptimizeDesign, TwoParametersEndOnTheRIsOneLine) {
+  TempDir dir;
+  Plane model;
+  auto s = settings();
+  s.names = {"barrel.phi_z_deg", "barrel.d_z_max_mm"};
+  s.lower = {5, 38};
+  s.upper = {15, 65};
+  s.resolution = {0.01, 0.01};
+  s.r_tolerance = 0.005;
+  s.replicates = 1;
+  const auto r = study::optimize_design(s, model, dir.path, nullptr);
+  ASSERT_EQ(r.x_best.size(), 2u);
+  EXPECT_LT(std::abs(Plane::truth(r.x_best) - 1), 0.01);
+  for (size_t i = 0; i < 2; ++i) {
+    EXPECT_GE(r.x_best[i], s.lower[i]);
+    EXPECT_LE(r.x_best[i], s.upper[i]);
+  }
+  EXPECT_TRUE(std::isnan(r.r_one_at));  // a line of solutions, no single point
+}
+
+TEST(OptimizeDesign, TheReportOfTwoParametersHasTheMapTheTraceAndTheOptimumsFiles) {
+  TempDir dir;
+  Plane model;
+  auto s = settings();
+  s.names = {"barrel.phi_z_deg", "barrel.d_z_max_mm"};
+  s.lower = {5, 38};
+  s.upper = {15, 65};
+  s.resolution = {0.01, 0.01};
+  s.max_evaluations = 8;
+  s.replicates = 1;
+  study::OptimumReportInput in;
+  in.out = dir.path;
+  in.result = study::optimize_design(s, model, dir.path, nullptr);
+  in.analytic_r = Plane::truth;
+  in.command = "test";
+  const auto files = study::write_optimum_report(in, nullptr, false);
+  const fs::path report = dir.path / "report" / "optimum";
+  EXPECT_EQ(files.index, report / "index.html");
+  for (const char* f : {"index.html", "figures/design_space.svg", "figures/trace_objective.svg",
+                        "figures/trace_phi_z_deg.svg", "figures/trace_d_z_max_mm.svg", "figures/half_section.svg",
+                        "figures/view_3d.svg", "cad/cad/barrel.step", "cad/meshes/screw.glb", "optimum.toml"}) {
+    EXPECT_TRUE(fs::exists(report / f) && fs::file_size(report / f) > 0) << f;
+  }
+  // The optimum's study file holds the optimum's values.
+  const auto optimum = params::load_study(report / "optimum.toml");
+  EXPECT_NEAR(optimum.geometry.barrel.d_z_max * 1e3, in.result.x_best[1], 1e-9);
 }
 
 TEST(OptimizeDesign, DesignsAreRoundedSoThatGridPointsHitTheCache) {

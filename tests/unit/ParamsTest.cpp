@@ -164,3 +164,26 @@ TEST(Params, CommandLineOverrideWinsOverTheSweep) {
 }
 
 }  // namespace
+
+namespace {
+
+TEST(Params, AShortNameResolvesWhenUniqueAndIsNamedAmbiguousOtherwise) {
+  using namespace designer::params;
+  ASSERT_NE(resolve_parameter("phi_z_deg"), nullptr);
+  EXPECT_EQ(resolve_parameter("phi_z_deg")->key, "barrel.phi_z_deg");
+  EXPECT_EQ(resolve_parameter("barrel.phi_z_deg")->key, "barrel.phi_z_deg");
+  EXPECT_EQ(resolve_parameter("z_deg"), nullptr);      // only whole parts count
+  EXPECT_EQ(resolve_parameter("length_mm"), nullptr);  // barrel's or screw's
+  EXPECT_NE(unresolved_message("length_mm").find("barrel.length_mm"), std::string::npos);
+  EXPECT_NE(unresolved_message("length_mm").find("screw.length_mm"), std::string::npos);
+  EXPECT_NE(unresolved_message("nothing_mm").find("unknown parameter"), std::string::npos);
+  // A short name in an override sets the full key and says so in the record.
+  Study study;
+  std::vector<designer::core::Issue> issues;
+  set_parameter(study, "phi_z_deg", "12", "--set phi_z_deg", issues);
+  EXPECT_TRUE(issues.empty());
+  EXPECT_NEAR(study.geometry.barrel.phi_z * 180 / 3.141592653589793, 12, 1e-12);
+  EXPECT_EQ(study.origin.count("barrel.phi_z_deg"), 1u);
+}
+
+}  // namespace
