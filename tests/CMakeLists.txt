@@ -1,4 +1,6 @@
-# Test suite (CTest). Everything here is fast; run with `ctest --preset release`.
+# Test suite (CTest); run with `ctest --preset release`. The preset's 600 s limit is for the
+# fast tests; the real-engine tests (conveying, sweep, optimize, slurm) take up to 10 min each
+# on 2 cores and have their own limit.
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
@@ -46,18 +48,18 @@ add_test(NAME calibrate COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/calibrate/calibrate_
 # A conveying simulation with the real engine at smoke fidelity (2 MPI ranks).
 add_test(NAME conveying COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/conveying/conveying_test.sh $<TARGET_FILE:designer>
                                 ${PROJECT_SOURCE_DIR})
-set_tests_properties(conveying PROPERTIES PROCESSORS 2)
+set_tests_properties(conveying PROPERTIES PROCESSORS 2 TIMEOUT 1800)
 
 # Sweeps with the real engine at smoke fidelity: resume after kill -9, lock, failures, report
 # (checked in headless Chromium).
 add_test(NAME sweep COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/sweep/sweep_test.sh $<TARGET_FILE:designer> ${PROJECT_SOURCE_DIR})
-set_tests_properties(sweep PROPERTIES PROCESSORS 2)
+set_tests_properties(sweep PROPERTIES PROCESSORS 2 TIMEOUT 1800)
 
 # designer estimate and optimize: a smoke DEM optimisation of one parameter, killed and resumed.
 add_test(NAME optimize COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/optimize/optimize_test.sh $<TARGET_FILE:designer>
                                ${PROJECT_SOURCE_DIR})
-set_tests_properties(optimize PROPERTIES PROCESSORS 2)
+set_tests_properties(optimize PROPERTIES PROCESSORS 2 TIMEOUT 1800)
 
 # The SLURM backend through a real single-node SLURM that the test starts and stops.
 add_test(NAME slurm COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/slurm/slurm_test.sh $<TARGET_FILE:designer> ${PROJECT_SOURCE_DIR})
-set_tests_properties(slurm PROPERTIES PROCESSORS 2)
+set_tests_properties(slurm PROPERTIES PROCESSORS 2 TIMEOUT 1800)
