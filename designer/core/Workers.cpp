@@ -4,6 +4,7 @@
 #include <fmt/format.h>
 #include <poll.h>
 #include <signal.h>
+#include <sys/prctl.h>
 #include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -155,12 +156,17 @@ std::vector<WorkerResult> run_workers(std::vector<WorkerTask> tasks, std::chrono
       throw DesignError(fmt::format("cannot create a pipe: {}", std::strerror(errno)));
     }
     std::fflush(nullptr);  // the child must not flush the parent's buffered output again
+    const pid_t parent = ::getpid();
     const pid_t pid = ::fork();
     if (pid < 0) {
       kill_all(children);
       throw DesignError(fmt::format("cannot start worker {}: {}", task.name, std::strerror(errno)));
     }
     if (pid == 0) {
+      // A worker dies with designer: an orphan would hold designer's inherited descriptors
+      // (the study lock among them) and a core for a result nobody reads.
+      ::prctl(PR_SET_PDEATHSIG, SIGKILL);
+      if (::getppid() != parent) ::_exit(1);
       ::close(fds[0]);
       for (const auto& other : children) ::close(other.fd);
       run_child(task, fds[1]);

@@ -54,6 +54,13 @@ for _ in $(seq 1 900); do
 done
 kill -9 "$pid" 2>/dev/null
 wait "$pid" 2>/dev/null
+# Its children (CAD workers, designer simulate and the engine) die with it: the study lock is
+# free again within seconds.
+for _ in $(seq 1 30); do
+  flock -n "$out/.lock" true 2>/dev/null && break
+  sleep 1
+done
+flock -n "$out/.lock" true && pass "kill -9: the study lock is free again" || fail "the study lock is still held"
 journal=$(ls "$out"/optimize/*/journal.jsonl 2>/dev/null | head -1)
 [[ -n $journal && $(wc -l < "$journal") -ge 1 && -z $(ls "$out"/optimize/*/result.json 2>/dev/null) ]] &&
   pass "killed after its first design, before the end: the journal has it" ||
