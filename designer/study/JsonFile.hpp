@@ -10,4 +10,7 @@ namespace designer::study {
 /// tree): callers then treat the evaluation as not finished instead of failing the sweep.
 [[nodiscard]] nlohmann::json read_json(const std::filesystem::path& file);
 
+/// The number under `key`, or NaN when it is missing or not a number (null for "no value").
+[[nodiscard]] double json_number(const nlohmann::json& j, const char* key);
+
 }  // namespace designer::study

@@ -96,22 +96,17 @@ json result_json(const DesignResult& d) {
           {"runs", d.runs}};
 }
 
-double num_of(const json& j, const char* key) {
-  const auto it = j.find(key);
-  return it != j.end() && it->is_number() ? it->get<double>() : NAN;
-}
-
 DesignResult result_from(const json& j) {
   DesignResult d;
   d.ok = j.value("ok", false);
   d.reason = j.value("reason", "");
   d.label = j.value("label", "");
-  d.r = num_of(j, "r");
-  d.r_ci = num_of(j, "r_ci");
-  d.m_virgin = num_of(j, "m_virgin_g");
-  d.m_virgin_ci = num_of(j, "m_virgin_ci_g");
-  d.m_regrind = num_of(j, "m_regrind_g");
-  d.m_regrind_ci = num_of(j, "m_regrind_ci_g");
+  d.r = json_number(j, "r");
+  d.r_ci = json_number(j, "r_ci");
+  d.m_virgin = json_number(j, "m_virgin_g");
+  d.m_virgin_ci = json_number(j, "m_virgin_ci_g");
+  d.m_regrind = json_number(j, "m_regrind_g");
+  d.m_regrind_ci = json_number(j, "m_regrind_ci_g");
   if (j.contains("runs")) d.runs = j.at("runs").get<std::vector<std::string>>();
   return d;
 }
@@ -323,7 +318,7 @@ OptimizeResult optimize_design(const OptimizeSettings& s, DesignEvaluator& evalu
     problem.x0 = saved_start.at("x0").get<std::vector<double>>();
     for (auto& step : problem.initial_step) step /= 2;
     for (const auto& p : saved_start.value("screening", json::array())) {
-      result.screening.push_back({p.at("x").get<std::vector<double>>(), num_of(p, "r_estimate")});
+      result.screening.push_back({p.at("x").get<std::vector<double>>(), json_number(p, "r_estimate")});
     }
     if (say) say(fmt::format("screening: the start of this run, {}", label_of(s.names, problem.x0)));
   } else if (s.screen && s.analytic_r) {
@@ -479,10 +474,10 @@ OptimizeResult load_optimize_result(const fs::path& out) {
   r.description = j.value("description", "");
   r.x_best = j.at("x_best").get<std::vector<double>>();
   for (const auto& h : j.at("x_half_width")) r.x_half_width.push_back(h.is_number() ? h.get<double>() : NAN);
-  r.r = num_of(j, "r"), r.r_ci = num_of(j, "r_ci");
-  r.r_one_at = num_of(j, "r_one_at");
-  r.m_virgin = num_of(j, "m_virgin_g"), r.m_virgin_ci = num_of(j, "m_virgin_ci_g");
-  r.m_regrind = num_of(j, "m_regrind_g"), r.m_regrind_ci = num_of(j, "m_regrind_ci_g");
+  r.r = json_number(j, "r"), r.r_ci = json_number(j, "r_ci");
+  r.r_one_at = json_number(j, "r_one_at");
+  r.m_virgin = json_number(j, "m_virgin_g"), r.m_virgin_ci = json_number(j, "m_virgin_ci_g");
+  r.m_regrind = json_number(j, "m_regrind_g"), r.m_regrind_ci = json_number(j, "m_regrind_ci_g");
   for (const auto& t : j.at("trace")) {
     TracePoint p;
     p.x = t.at("x").get<std::vector<double>>();
@@ -492,7 +487,7 @@ OptimizeResult load_optimize_result(const fs::path& out) {
     r.trace.push_back(std::move(p));
   }
   for (const auto& x : j.at("screening"))
-    r.screening.push_back({x.at("x").get<std::vector<double>>(), num_of(x, "r_estimate")});
+    r.screening.push_back({x.at("x").get<std::vector<double>>(), json_number(x, "r_estimate")});
   for (const auto& d : j.at("replicates")) r.replicates.push_back(result_from(d));
   return r;
 }

@@ -27,11 +27,8 @@ namespace fs = std::filesystem;
 using json = nlohmann::json;
 using page::inline_svg;
 using page::number_cell;
+using page::short_key;
 using report::xml_escape;
-
-std::string short_key(const std::string& key) {
-  return key.substr(key.rfind('.') + 1);
-}
 
 std::string pm(double value, double half, const char* format = "{:.3f}") {
   if (!std::isfinite(value)) return "–";

@@ -29,6 +29,10 @@ std::string inline_svg(const std::string& svg) {
   return start == std::string::npos ? svg : svg.substr(start);
 }
 
+std::string short_key(const std::string& key) {
+  return key.substr(key.rfind('.') + 1);
+}
+
 std::string number_cell(double value, const char* format) {
   return std::isfinite(value) ? fmt::format(fmt::runtime(format), value) : "";
 }

@@ -15,6 +15,9 @@ namespace designer::study::page {
 /// An SVG document as an element that can sit inside HTML.
 [[nodiscard]] std::string inline_svg(const std::string& svg);
 
+/// The last part of a parameter key: "phi_z_deg" for "barrel.phi_z_deg".
+[[nodiscard]] std::string short_key(const std::string& key);
+
 /// The value with `format`, or an empty cell for NaN.
 [[nodiscard]] std::string number_cell(double value, const char* format = "{:.3f}");
 

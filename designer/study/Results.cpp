@@ -19,11 +19,6 @@ fs::path failure_file(const Plan& p, const Evaluation& e) {
   return p.out / "failures" / (e.id + ".json");
 }
 
-double number(const json& j, const char* key) {
-  const auto it = j.find(key);
-  return it != j.end() && it->is_number() ? it->get<double>() : NAN;
-}
-
 std::string csv_field(const std::string& text) {
   if (text.find_first_of(",\"\n\r") == std::string::npos) return text;
   std::string out = "\"";
@@ -41,6 +36,11 @@ std::string csv_number(double value) {
 
 }  // namespace
 
+double json_number(const json& j, const char* key) {
+  const auto it = j.find(key);
+  return it != j.end() && it->is_number() ? it->get<double>() : NAN;
+}
+
 json read_json(const fs::path& file) {
   std::error_code ec;
   if (!fs::exists(file, ec)) return nullptr;
@@ -57,14 +57,14 @@ Outcome read_outcome(const Plan& p, const Evaluation& e) {
       o.status = m.value("status", "failed");
       std::replace(o.status.begin(), o.status.end(), ' ', '_');
       o.reason = m.value("reason", "");
-      o.m_rev_g = number(m, "m_rev_g");
-      o.m_rev_ci_g = number(m, "m_rev_ci95_g");
-      o.mass_flow_kg_h = number(m, "mass_flow_kg_h");
-      o.eta = number(m, "eta");
-      o.revolutions = number(m, "revolutions");
-      o.particles = number(m, "particles_in_domain");
-      o.total_wall_s = number(m, "total_wall_s");
-      o.engine_wall_s = number(m, "engine_wall_s");
+      o.m_rev_g = json_number(m, "m_rev_g");
+      o.m_rev_ci_g = json_number(m, "m_rev_ci95_g");
+      o.mass_flow_kg_h = json_number(m, "mass_flow_kg_h");
+      o.eta = json_number(m, "eta");
+      o.revolutions = json_number(m, "revolutions");
+      o.particles = json_number(m, "particles_in_domain");
+      o.total_wall_s = json_number(m, "total_wall_s");
+      o.engine_wall_s = json_number(m, "engine_wall_s");
       o.ci_target_met = m.value("ci_target_met", false);
       if (!o.has_value()) o.m_rev_g = o.m_rev_ci_g = o.mass_flow_kg_h = o.eta = NAN;
       return o;

@@ -30,11 +30,8 @@ namespace fs = std::filesystem;
 using json = nlohmann::json;
 using page::inline_svg;
 using page::number_cell;
+using page::short_key;
 using report::xml_escape;
-
-std::string short_key(const std::string& key) {
-  return key.substr(key.rfind('.') + 1);
-}
 
 const char* color_of(const std::string& form, size_t variant) {
   static const char* virgin[] = {"#1f77b4", "#17becf", "#393b79", "#6b6ecf"};

@@ -216,14 +216,19 @@ class Plane : public study::DesignEvaluator {
   static double truth(const std::vector<double>& x) { return 1 + 0.03 * (x[0] - 12) + 0.01 * (x[1] - 50); }
 };
 
-TEST(OptimizeDesign, TwoParametersEndOnTheRIsOneLine) {
-  TempDir dir;
-  Plane model;
+study::OptimizeSettings two_parameters() {
   auto s = settings();
   s.names = {"barrel.phi_z_deg", "barrel.d_z_max_mm"};
   s.lower = {5, 38};
   s.upper = {15, 65};
   s.resolution = {0.01, 0.01};
+  return s;
+}
+
+TEST(OptimizeDesign, TwoParametersEndOnTheRIsOneLine) {
+  TempDir dir;
+  Plane model;
+  auto s = two_parameters();
   s.r_tolerance = 0.005;
   s.replicates = 1;
   const auto r = study::optimize_design(s, model, dir.path, nullptr);
@@ -239,11 +244,7 @@ TEST(OptimizeDesign, TwoParametersEndOnTheRIsOneLine) {
 TEST(OptimizeDesign, TheReportOfTwoParametersHasTheMapTheTraceAndTheOptimumsFiles) {
   TempDir dir;
   Plane model;
-  auto s = settings();
-  s.names = {"barrel.phi_z_deg", "barrel.d_z_max_mm"};
-  s.lower = {5, 38};
-  s.upper = {15, 65};
-  s.resolution = {0.01, 0.01};
+  auto s = two_parameters();
   s.max_evaluations = 8;
   s.replicates = 1;
   study::OptimumReportInput in;
