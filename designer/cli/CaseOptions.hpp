@@ -10,11 +10,12 @@
 #include "designer/core/Error.hpp"
 #include "designer/materials/Material.hpp"
 #include "designer/params/Fidelity.hpp"
+#include "designer/params/Study.hpp"
 
 namespace designer::cli {
 
 struct CaseOptions {
-  static constexpr double kRpmMin = 10, kRpmMax = 300;
+  static constexpr double kRpmMin = params::kRpmMin, kRpmMax = params::kRpmMax;
 
   std::string shape = "sphere";
   std::string fidelity = "fast";

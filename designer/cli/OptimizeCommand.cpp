@@ -32,7 +32,39 @@ struct OptimizeArgs {
   double virgin_floor = 0;
   bool no_standard = false;
   bool no_report = false;
+  std::string speeds;  // a,b,c (default: the study's speeds_rpm)
 };
+
+// --speeds "50,100,150": sorted, each in the accepted range, none twice.
+std::vector<double> parse_speeds(const std::string& text, std::vector<core::Issue>& issues) {
+  std::vector<double> out;
+  size_t begin = 0;
+  while (begin <= text.size()) {
+    const size_t end = std::min(text.find(',', begin), text.size());
+    const std::string word = text.substr(begin, end - begin);
+    double value = NAN;
+    try {
+      size_t used = 0;
+      value = std::stod(word, &used);
+      if (used != word.size()) value = NAN;
+    } catch (const std::exception&) {
+    }
+    if (!(value >= params::kRpmMin && value <= params::kRpmMax)) {
+      issues.push_back(
+          {"--speeds", fmt::format("= {}: \"{}\" is not a screw speed in {}..{} 1/min (give e.g. 50,100,150)", text,
+                                   word, core::format_number(params::kRpmMin), core::format_number(params::kRpmMax))});
+      return {};
+    }
+    if (std::find(out.begin(), out.end(), value) != out.end()) {
+      issues.push_back({"--speeds", fmt::format("= {}: {} is listed twice", text, word)});
+      return {};
+    }
+    out.push_back(value);
+    begin = end + 1;
+  }
+  std::sort(out.begin(), out.end());
+  return out;
+}
 
 constexpr double kStandardFillingMm = 38;  // the standard feed zone of the paper
 
@@ -55,6 +87,9 @@ Runner add_optimize_command(CLI::App& app) {
   command->add_option("--screen", args->screen, "none | analytic: search the analytic estimate first (default none)");
   command->add_flag("--no-standard", args->no_standard, "do not evaluate the standard feed zone (D_Z,max = 38 mm)");
   command->add_flag("--no-report", args->no_report, "do not build the report at the end");
+  command->add_option("--speeds", args->speeds,
+                      "rpm list, e.g. 50,100,150: the report's process window evaluates the optimum and the standard "
+                      "feed zone at each (default: the study's speeds_rpm; none: skipped)");
 
   return [args] {
     std::vector<core::Issue> issues;
@@ -75,6 +110,7 @@ Runner add_optimize_command(CLI::App& app) {
           {"--virgin-floor", fmt::format("= {}: must be in 0..1000 g/rev", core::format_number(args->virgin_floor))});
     if (args->screen != "none" && args->screen != "analytic")
       issues.push_back({"--screen", fmt::format("= {}: unknown (allowed: none, analytic)", args->screen)});
+    const auto speed_flag = args->speeds.empty() ? std::vector<double>{} : parse_speeds(args->speeds, issues);
     if (!issues.empty()) throw core::InputError(std::move(issues));
 
     auto [setup, backend] = args->sweep.prepare();
@@ -125,6 +161,8 @@ Runner add_optimize_command(CLI::App& app) {
     }
     params::Study base = study;
     base.sweep.clear();
+    base.speeds_rpm.clear();  // the report's speeds do not change the search
+    const std::vector<double> speeds = args->speeds.empty() ? study.speeds_rpm : speed_flag;
     s.context =
         fmt::format("{}\n{}\n{}\nshape={} fidelity={} rpm={}", params::dump_study(base),
                     materials::dump_material(*virgin), materials::dump_material(*regrind),
@@ -165,23 +203,44 @@ Runner add_optimize_command(CLI::App& app) {
     study::OptimizeResult result;
     std::optional<study::DesignResult> standard;
     std::string standard_label;
+    std::vector<study::WindowPoint> window;
     try {
       auto evaluator = study::dem_evaluator(setup, s.names, *backend, say_line);
       result = study::optimize_design(s, *evaluator, setup.out, say_line);
+      // The optimum and the standard feed zone (the optimum's values with D_Z,max = 38 mm) as
+      // designs over the same parameters, D_Z,max included.
+      std::vector<std::string> names = s.names;
+      std::vector<double> x_optimum = result.x_best, x_standard = result.x_best;
+      const auto it = std::find(names.begin(), names.end(), "barrel.d_z_max_mm");
+      if (it == names.end()) {
+        names.push_back("barrel.d_z_max_mm");
+        x_optimum.push_back(study.geometry.barrel.d_z_max * 1e3);
+        x_standard.push_back(kStandardFillingMm);
+      } else {
+        x_standard[static_cast<size_t>(it - names.begin())] = kStandardFillingMm;
+      }
       if (!args->no_standard && std::isfinite(result.r)) {
-        // The standard feed zone at the same settings: the optimum's values with D_Z,max = 38 mm.
-        std::vector<std::string> names = s.names;
-        std::vector<double> x = result.x_best;
-        const auto it = std::find(names.begin(), names.end(), "barrel.d_z_max_mm");
-        if (it == names.end()) {
-          names.push_back("barrel.d_z_max_mm");
-          x.push_back(kStandardFillingMm);
-        } else {
-          x[static_cast<size_t>(it - names.begin())] = kStandardFillingMm;
-        }
         standard_label = "D_Z,max = 38 mm, the optimum's other values";
         say_line("the standard feed zone for comparison: " + standard_label);
-        standard = study::dem_evaluator(setup, names, *backend, say_line)->evaluate({x}, s.seed).at(0);
+        standard = study::dem_evaluator(setup, names, *backend, say_line)->evaluate({x_standard}, s.seed).at(0);
+      }
+      if (!speeds.empty() && std::isfinite(result.r)) {
+        // The process window: both designs at each speed, through the same cache (the
+        // search's own speed is already there).
+        for (double rpm : speeds) {
+          say_line(fmt::format("process window: the optimum{} at {} rpm", standard ? " and the standard" : "",
+                               core::format_number(rpm)));
+          study::SweepSetup at = setup;
+          at.rpm = rpm;
+          std::vector<std::vector<double>> designs{x_optimum};
+          if (standard && x_standard != x_optimum) designs.push_back(x_standard);  // an optimum at 38 mm is both
+          const auto values = study::dem_evaluator(at, names, *backend, say_line)->evaluate(designs, s.seed);
+          study::WindowPoint point;
+          point.rpm = rpm;
+          point.optimum = values.at(0);
+          if (standard) point.standard = values.back();
+          window.push_back(point);
+        }
       }
     } catch (const core::Interrupted&) {
       fmt::print(stderr,
@@ -219,6 +278,7 @@ Runner add_optimize_command(CLI::App& app) {
       input.study = study;
       input.standard = standard;
       input.standard_label = standard_label;
+      input.process_window = window;
       input.analytic_r = s.analytic_r;
       input.analytic_note = note;
       input.command = command_line();

@@ -17,12 +17,18 @@ struct SweepAxis {
   std::vector<double> values;  ///< in the key's file unit
 };
 
+/// Screw speeds designer accepts, 1/min (--rpm, speeds_rpm).
+inline constexpr double kRpmMin = 10, kRpmMax = 300;
+
 struct Study {
   std::string name = "default";  ///< names the results folder; [a-z0-9_-]
   std::string description;
   /// Every design point is evaluated for each of these (material names of the library):
   /// by default virgin and regrind of one polymer, whose ratio is R.
   std::vector<std::string> materials = {"pe-hd-virgin", "pe-hd-regrind"};
+  /// Screw speeds (1/min) of the process window that designer optimize reports for the
+  /// standard and the optimum geometry; empty: none (one speed, --rpm).
+  std::vector<double> speeds_rpm;
   FeedZoneSpec geometry;                      ///< the base design
   std::vector<SweepAxis> sweep;               ///< full grid over all axes; empty = the base design only
   std::map<std::string, std::string> origin;  ///< key -> "file:line" it was read from

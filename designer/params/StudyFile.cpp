@@ -90,8 +90,34 @@ class Loader {
           }
           study_.materials.push_back(*material);
         }
+      } else if (key.str() == "speeds_rpm") {
+        const auto* array = value.as_array();
+        if (array == nullptr || array->empty()) {
+          issue(value, full, "wrong type: expected a list of screw speeds in 1/min, e.g. [50, 100, 150]");
+          continue;
+        }
+        study_.speeds_rpm.clear();
+        for (const auto& element : *array) {
+          const auto speed = element.value<double>();
+          if (!speed) {
+            issue(element, full, "wrong type: each entry must be a screw speed in 1/min");
+            continue;
+          }
+          if (!(*speed >= kRpmMin && *speed <= kRpmMax)) {
+            issue(element, full,
+                  fmt::format("= {}: must be in {}..{} 1/min", core::format_number(*speed),
+                              core::format_number(kRpmMin), core::format_number(kRpmMax)));
+            continue;
+          }
+          if (std::find(study_.speeds_rpm.begin(), study_.speeds_rpm.end(), *speed) != study_.speeds_rpm.end()) {
+            issue(element, full, fmt::format("= {}: listed twice", core::format_number(*speed)));
+            continue;
+          }
+          study_.speeds_rpm.push_back(*speed);
+        }
+        std::sort(study_.speeds_rpm.begin(), study_.speeds_rpm.end());
       } else {
-        issue(value, full, "unknown key (known: name, description, materials)");
+        issue(value, full, "unknown key (known: name, description, materials, speeds_rpm)");
       }
     }
   }
@@ -299,6 +325,13 @@ std::string dump_study(const Study& study) {
   std::string materials;
   for (const auto& material : study.materials) materials += (materials.empty() ? "" : ", ") + toml_quote(material);
   out += fmt::format("materials = [{}]\n", materials);
+  // Only when set: the dump is part of evaluation and journal identities, which a study
+  // without speeds keeps.
+  if (!study.speeds_rpm.empty()) {
+    std::string speeds;
+    for (double v : study.speeds_rpm) speeds += (speeds.empty() ? "" : ", ") + core::format_number(v);
+    out += fmt::format("speeds_rpm = [{}]\n", speeds);
+  }
   std::string section;
   for (const auto& info : geometry_parameters()) {
     const auto dot = info.key.rfind('.');

@@ -95,6 +95,60 @@ std::vector<std::string> trace_plots(const OptimizeResult& r) {
   return out;
 }
 
+// Mass flow (kg/h) over screw speed for both materials at the optimum (solid) and the
+// standard (dashed), and the table of m_rev, R and kg/h per speed.
+std::pair<std::string, std::string> process_window(const std::vector<WindowPoint>& window) {
+  report::PlotSpec spec;
+  spec.title = "Process window: mass flow over screw speed (95 % intervals)";
+  spec.x_label = "screw speed [1/min]";
+  spec.y_label = "mass flow [kg/h]";
+  spec.legend_left = true;
+  const auto kg_h = [](double m_rev_g, double rpm) { return m_rev_g * rpm * 60 / 1000; };
+  const auto add = [&](const char* label, const char* color, bool dashed, bool standard, bool virgin) {
+    report::Series line{label, {}, {}, color, false, dashed, {}};
+    report::Series dots{"", {}, {}, color, true, false, {}};
+    for (const auto& p : window) {
+      const auto& d = standard ? p.standard : p.optimum;
+      if (!d) continue;
+      const double m = virgin ? d->m_virgin : d->m_regrind, ci = virgin ? d->m_virgin_ci : d->m_regrind_ci;
+      if (!std::isfinite(m)) continue;
+      line.x.push_back(p.rpm), line.y.push_back(kg_h(m, p.rpm));
+      dots.x.push_back(p.rpm), dots.y.push_back(kg_h(m, p.rpm)), dots.y_err.push_back(kg_h(ci, p.rpm));
+    }
+    if (line.x.empty()) return;
+    spec.series.push_back(line);
+    spec.series.push_back(dots);
+  };
+  add("virgin, optimum", "#1f77b4", false, false, true);
+  add("regrind, optimum", "#d62728", false, false, false);
+  add("virgin, standard (38 mm)", "#1f77b4", true, true, true);
+  add("regrind, standard (38 mm)", "#d62728", true, true, false);
+
+  std::string table =
+      "<table><tr><th>rpm</th><th>optimum R</th><th>virgin kg/h</th><th>regrind kg/h</th><th>standard R</th>"
+      "<th>virgin kg/h</th><th>regrind kg/h</th><th class=\"l\">status</th></tr>\n";
+  for (const auto& p : window) {
+    std::string cells, status;
+    for (const auto* d : {&p.optimum, &p.standard}) {
+      if (!*d) {
+        cells += "<td>–</td><td>–</td><td>–</td>";
+        continue;
+      }
+      cells += fmt::format("<td>{}</td><td>{}</td><td>{}</td>", pm((*d)->r, (*d)->r_ci),
+                           pm(kg_h((*d)->m_virgin, p.rpm), kg_h((*d)->m_virgin_ci, p.rpm), "{:.1f}"),
+                           pm(kg_h((*d)->m_regrind, p.rpm), kg_h((*d)->m_regrind_ci, p.rpm), "{:.1f}"));
+      if (!(*d)->ok) status += ((status.empty() ? "" : "; ") + xml_escape((*d)->reason));
+    }
+    table += fmt::format("<tr><td>{}</td>{}<td class=\"l{}\">{}</td></tr>\n", core::format_number(p.rpm), cells,
+                         status.empty() ? "" : " fail", status.empty() ? "ok" : status);
+  }
+  table +=
+      "</table>\n<p class=\"note\">One seed per speed. A feed zone whose mass flow grows in proportion to the "
+      "speed conveys the same mass per revolution at every speed; where regrind's line bends away from virgin's, R "
+      "depends on the speed.</p>\n";
+  return {report::line_plot(spec), table};
+}
+
 // The design space: DEM R with its interval over the first parameter, the analytic estimate
 // as a curve (one parameter) or |R_estimate - 1| as a map (two).
 std::string space_plot(const OptimumReportInput& in) {
@@ -197,6 +251,11 @@ ReportFiles write_optimum_report(const OptimumReportInput& in, const Say& say, b
   for (const auto& t : r.trace) all.push_back(&t.result);
   for (const auto& d : r.replicates) all.push_back(&d);
   if (in.standard) all.push_back(&*in.standard);
+  for (const auto& p : in.process_window) {
+    for (const auto* d : {&p.optimum, &p.standard}) {
+      if (*d) all.push_back(&**d);
+    }
+  }
   std::set<std::string> seen;
   for (const auto* d : all) {
     for (const auto& run : d->runs) {
@@ -293,11 +352,19 @@ ReportFiles write_optimum_report(const OptimumReportInput& in, const Say& say, b
     }
   }
 
-  html += "<h2>Process window</h2>\n<p class=\"note\">";
-  html += fmt::format(
-      "This study ran at one screw speed. The process window (throughput over screw speed for virgin and regrind at "
-      "the standard and the optimum geometry) needs evaluations at several speeds: run <code>designer sweep</code> "
-      "once per speed with <code>--rpm</code> on the optimum's study file (optimum.toml).</p>\n");
+  html += "<h2>Process window</h2>\n";
+  if (in.process_window.empty()) {
+    html +=
+        "<p class=\"note\">No screw speeds were given. The process window (throughput over screw speed for virgin "
+        "and regrind at the standard and the optimum geometry) evaluates both designs at each speed of "
+        "<code>speeds_rpm = [50, 100, 150]</code> in the study's [study] table, or of <code>--speeds "
+        "50,100,150</code>; "
+        "a re-run of the same command adds it without repeating the search.</p>\n";
+  } else {
+    const auto [plot, table] = process_window(in.process_window);
+    figures["process_window.svg"] = plot;
+    html += "<div class=\"fig\">" + inline_svg(plot) + "</div>\n" + table;
+  }
 
   html +=
       "<h2>Evaluations</h2>\n<table><tr><th>#</th><th class=\"l\">design</th><th>R</th><th>± 95 %</th>"

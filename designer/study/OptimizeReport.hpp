@@ -17,6 +17,12 @@
 
 namespace designer::study {
 
+/// One screw speed of the process window: the optimum and the standard feed zone there.
+struct WindowPoint {
+  double rpm = 0;
+  std::optional<DesignResult> optimum, standard;
+};
+
 struct OptimumReportInput {
   std::filesystem::path out;  ///< the results folder
   OptimizeResult result;
@@ -29,6 +35,8 @@ struct OptimumReportInput {
   std::string command;
   /// R of a sweep in the same folder over the same single parameter: x, R, its 95 % half-width.
   std::vector<std::tuple<double, double, double>> sweep_points;
+  /// Throughput over screw speed (the study's speeds_rpm or --speeds); empty: not evaluated.
+  std::vector<WindowPoint> process_window;
 };
 
 ReportFiles write_optimum_report(const OptimumReportInput& input, const Say& say, bool want_pdf = true);

@@ -134,6 +134,7 @@ std::vector<Evaluation> plan_points(const SweepSetup& s, size_t first_point, con
     params::Study one = s.study;
     one.geometry = points[i].spec;
     one.sweep.clear();
+    one.speeds_rpm.clear();  // the optimum report's speeds: not part of the design
     one.description = points[i].label;
     const std::string text = params::dump_study(one);
     const fs::path point_file = fs::path("points") / (core::content_hash(text) + ".toml");

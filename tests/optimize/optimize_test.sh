@@ -3,7 +3,8 @@
 # exits 2 and writes nothing; the analytic estimate prints m_rev and R; a one-parameter
 # optimisation (phi_Z on the 38 mm feed zone) finishes with replicates, the standard feed
 # zone and its report (STEP/STL/GLB, 3D view); killed with -9 after its first design and run
-# again, it replays the journal and completes; run once more, it repeats no simulation.
+# again, it replays the journal and completes; run once more, it repeats no simulation; run
+# with --speeds, it adds the process window without repeating the search.
 # Usage: optimize_test.sh <designer> <source dir>
 set -uo pipefail
 designer=$1
@@ -41,6 +42,7 @@ bad "budget" "--max-evals" --phi 5:15 --max-evals 1
 bad "one material" "--materials" --phi 5:15 --materials pe-hd-virgin
 bad "unknown parameter" "--vary" --vary no_such_key=1:2
 bad "bound out of range" "barrel.phi_z_deg" --vary phi_z_deg=5:95
+bad "screw speeds" "--speeds" --phi 5:15 --speeds 50,500
 
 # --- a smoke optimisation of phi_Z, killed after its first design and run again --------------------
 out=$work/opt
@@ -107,5 +109,17 @@ grep -q "search: 4 evaluations (4 replayed" "$work/third.txt" && cmp -s "$work/t
   [[ $(ls -d "$out"/runs/*/ | wc -l) -eq $runs_before ]] && (( elapsed < 120 )) &&
   pass "run again: every design replayed, no simulation, the same trace.csv (${elapsed} s)" ||
   { fail "third run (${elapsed} s)"; cat "$work/third.txt"; diff "$work/trace-1.csv" "$out"/optimize/*/trace.csv; }
+
+# The process window, added by a re-run: the search is replayed, only the new speed runs
+# (both materials of the optimum, which on this 38 mm study is also the standard feed zone),
+# and the report shows it.
+"$designer" "${run[@]}" --speeds 100,150 > "$work/window.txt" 2>&1
+status=$?
+new_runs=$(( $(ls -d "$out"/runs/*/ | wc -l) - runs_before ))
+svg=$out/report/optimum/figures/process_window.svg
+[[ $status -eq 0 && $new_runs -eq 2 ]] && grep -q "virgin, optimum" "$svg" && grep -q "regrind, standard (38 mm)" "$svg" &&
+  grep -q "<tr><td>150</td>" "$out/report/optimum/index.html" && grep -q "<tr><td>100</td>" "$out/report/optimum/index.html" &&
+  pass "process window: 100 rpm from the cache, 150 rpm in 2 new runs, plot and table in the report" ||
+  { fail "process window (exit $status, $new_runs new runs)"; cat "$work/window.txt"; }
 
 finish

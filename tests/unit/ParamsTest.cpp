@@ -148,6 +148,29 @@ TEST(Params, CanonicalDumpReadsBackIdentically) {
   EXPECT_NEAR(again.geometry.barrel.phi_z, study.geometry.barrel.phi_z, 1e-15);
 }
 
+TEST(Params, ScrewSpeedsAreSortedCheckedAndOnlyDumpedWhenSet) {
+  const auto path = write_temp("speeds.toml", "[study]\nspeeds_rpm = [150, 50, 100]\n");
+  const auto study = params::load_study(path);
+  EXPECT_EQ(study.speeds_rpm, (std::vector<double>{50, 100, 150}));
+  const std::string text = params::dump_study(study);
+  EXPECT_NE(text.find("speeds_rpm = [50, 100, 150]\n"), std::string::npos) << text;
+  EXPECT_EQ(params::dump_study(params::load_study(write_temp("speeds-again.toml", text))), text);
+  // A study without speeds dumps as before (the dump is part of evaluation identities).
+  EXPECT_EQ(params::dump_study(params::Study{}).find("speeds_rpm"), std::string::npos);
+
+  const auto bad = write_temp("bad-speeds.toml", "[study]\nspeeds_rpm = [5, 100, 100, \"fast\"]\n");
+  try {
+    (void)params::load_study(bad);
+    FAIL() << "expected an InputError";
+  } catch (const core::InputError& error) {
+    const std::string text = error.what();
+    ASSERT_EQ(error.issues().size(), 3u) << text;
+    EXPECT_NE(text.find(":2: study.speeds_rpm = 5: must be in 10..300 1/min"), std::string::npos) << text;
+    EXPECT_NE(text.find("study.speeds_rpm = 100: listed twice"), std::string::npos) << text;
+    EXPECT_NE(text.find("study.speeds_rpm: wrong type"), std::string::npos) << text;
+  }
+}
+
 TEST(Params, CommandLineOverrideWinsOverTheSweep) {
   params::Study study;
   study.sweep.push_back({"barrel.d_z_max_mm", {38, 50, 65}});
