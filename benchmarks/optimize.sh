@@ -10,7 +10,14 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 build=${1:-build/release}
 trials=${2:-200}
+# Two ways to run the search: the defaults (stop once |R - 1| is within the noise) and a fixed
+# budget of 4 designs (36 % of the grid's 11; no early stop), whose answer is the local
+# line's R = 1.
 for noise in 0.02 0.005; do
+  echo "== noise $noise, default settings"
   "$build/bin/designer" bench optimize --trials "$trials" --noise "$noise"
+  echo
+  echo "== noise $noise, a budget of 4 designs (--max-evals 4 --r-tol 0.001)"
+  "$build/bin/designer" bench optimize --trials "$trials" --noise "$noise" --max-evals 4 --r-tol 0.001
   echo
 done

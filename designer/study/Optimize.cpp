@@ -123,8 +123,11 @@ std::pair<double, double> mean_ci(const std::vector<double>& v) {
 }
 
 // A least-squares plane R = a + sum b_i (x_i - best_i) through the distinct evaluated designs
-// nearest the optimum (within a quarter of each range; at least n + 2 of them): the local
-// slope of R, and in one dimension where the plane crosses R = 1.
+// near the optimum (within kLocalWindow of each range; at least n + 2 of them): the local
+// slope of R, and in one dimension where the plane crosses R = 1. Half the range takes in the
+// optimiser's first three designs wherever the best of them is: R is close to linear over
+// that width (docs/estimate.md), and more designs average more noise.
+constexpr double kLocalWindow = 0.5;
 struct LocalFit {
   bool ok = false;
   double a = NAN;
@@ -139,7 +142,8 @@ LocalFit local_fit(const OptimizeSettings& s, const std::vector<TracePoint>& tra
   for (const auto& t : trace) {
     if (!t.result.ok) continue;
     bool inside = true;
-    for (size_t i = 0; i < n; ++i) inside = inside && std::abs(t.x[i] - best[i]) <= 0.25 * (s.upper[i] - s.lower[i]);
+    for (size_t i = 0; i < n; ++i)
+      inside = inside && std::abs(t.x[i] - best[i]) <= kLocalWindow * (s.upper[i] - s.lower[i]) + 1e-9;
     if (inside &&
         std::find_if(near.begin(), near.end(), [&](const TracePoint* p) { return p->x == t.x; }) == near.end())
       near.push_back(&t);

@@ -170,6 +170,24 @@ TEST(OptimizeDesign, AResumedRunAnswersARevisitedDesignAsTheUninterruptedRunDid)
   EXPECT_EQ(first.calls + second.calls, reference.calls);
 }
 
+TEST(OptimizeDesign, ThreeDesignsGiveTheLinesRootEvenWhenTheBestIsAtTheirEdge) {
+  // BOBYQA's first three designs are 10, 12.5 and 7.5; with the root at 6.5 the best is 7.5,
+  // 5° from 12.5: the line through all three (half the range) still crosses R = 1 at 6.5.
+  TempDir dir;
+  ClosedForm model;
+  model.noise = 0;
+  model.root = 6.5;
+  auto s = settings();
+  s.r_tolerance = 0.0001;
+  s.max_evaluations = 3;
+  s.replicates = 1;
+  const auto r = study::optimize_design(s, model, dir.path, nullptr);
+  ASSERT_EQ(r.trace.size(), 3u);
+  EXPECT_DOUBLE_EQ(r.x_best[0], 7.5);
+  ASSERT_TRUE(std::isfinite(r.r_one_at));
+  EXPECT_NEAR(r.r_one_at, 6.5, 0.01);
+}
+
 TEST(OptimizeDesign, OneParameterGetsTheLocalLinesRootAndAnUncertainty) {
   TempDir dir;
   ClosedForm model;
