@@ -271,7 +271,8 @@ Runner add_optimize_command(CLI::App& app) {
                  (result.folder / "trace.csv").string());
     }
     fmt::print("trace: {}\n", (result.folder / "trace.csv").string());
-    if (!args->no_report) {
+    {
+      // The report's inputs are kept beside the result (designer report rebuilds from them).
       study::OptimumReportInput input;
       input.out = setup.out;
       input.result = result;
@@ -279,7 +280,7 @@ Runner add_optimize_command(CLI::App& app) {
       input.standard = standard;
       input.standard_label = standard_label;
       input.process_window = window;
-      input.analytic_r = s.analytic_r;
+      input.analytic = study::sample_analytic(result, s.analytic_r);
       input.analytic_note = note;
       input.command = command_line();
       // A sweep of the same parameter at the same settings in this folder: its points join the plot.
@@ -294,7 +295,8 @@ Runner add_optimize_command(CLI::App& app) {
           }
         }
       }
-      (void)study::write_optimum_report(input, say_line);
+      study::save_report_input(input);
+      if (!args->no_report) (void)study::write_optimum_report(input, say_line);
     }
     return std::isfinite(result.r) ? 0 : static_cast<int>(core::ExitCode::design_failed);
   };

@@ -13,6 +13,7 @@
 #include "designer/core/Error.hpp"
 #include "designer/core/Interrupt.hpp"
 #include "designer/core/Text.hpp"
+#include "designer/study/OptimizeReport.hpp"
 #include "designer/study/Results.hpp"
 #include "designer/study/StudyLock.hpp"
 #include "designer/study/Sweep.hpp"
@@ -155,14 +156,24 @@ Runner add_status_command(CLI::App& app) {
 }
 
 Runner add_report_command(CLI::App& app) {
-  auto* command = app.add_subcommand("report", "rebuild a sweep's report from its results folder");
+  auto* command =
+      app.add_subcommand("report", "rebuild the reports (the sweep's and the optimum's) from a results folder");
   auto folder = std::make_shared<std::string>();
   auto no_pdf = std::make_shared<bool>(false);
-  command->add_option("folder", *folder, "the sweep's results folder, e.g. results/default")->required();
+  command->add_option("folder", *folder, "the results folder of a sweep or an optimize, e.g. results/default")
+      ->required();
   command->add_flag("--no-pdf", *no_pdf, "skip the PDF even where Chromium is installed");
   return [folder, no_pdf] {
-    const auto plan = study::load_plan(results_folder(*folder));
-    (void)study::write_sweep_report(plan, say_line, !*no_pdf);
+    const fs::path out(*folder);
+    const bool swept = fs::exists(out / "sweep.json"), optimized = fs::exists(out / "optimize" / "latest.json");
+    if (!swept && !optimized) {
+      throw core::InputError(*folder,
+                             "is not a results folder (no sweep.json and no optimize/latest.json; run "
+                             "designer sweep or designer optimize first)");
+    }
+    // The sweep's first: it keeps the optimum's folder, which is then rebuilt in place.
+    if (swept) (void)study::write_sweep_report(study::load_plan(out), say_line, !*no_pdf);
+    if (optimized) (void)study::write_optimum_report(study::load_report_input(out), say_line, !*no_pdf);
     return 0;
   };
 }

@@ -82,35 +82,6 @@ class DemEvaluator final : public DesignEvaluator {
   Say say_;
 };
 
-json result_json(const DesignResult& d) {
-  const auto num = [](double v) { return std::isfinite(v) ? json(v) : json(nullptr); };
-  return {{"ok", d.ok},
-          {"reason", d.reason},
-          {"label", d.label},
-          {"r", num(d.r)},
-          {"r_ci", num(d.r_ci)},
-          {"m_virgin_g", num(d.m_virgin)},
-          {"m_virgin_ci_g", num(d.m_virgin_ci)},
-          {"m_regrind_g", num(d.m_regrind)},
-          {"m_regrind_ci_g", num(d.m_regrind_ci)},
-          {"runs", d.runs}};
-}
-
-DesignResult result_from(const json& j) {
-  DesignResult d;
-  d.ok = j.value("ok", false);
-  d.reason = j.value("reason", "");
-  d.label = j.value("label", "");
-  d.r = json_number(j, "r");
-  d.r_ci = json_number(j, "r_ci");
-  d.m_virgin = json_number(j, "m_virgin_g");
-  d.m_virgin_ci = json_number(j, "m_virgin_ci_g");
-  d.m_regrind = json_number(j, "m_regrind_g");
-  d.m_regrind_ci = json_number(j, "m_regrind_ci_g");
-  if (j.contains("runs")) d.runs = j.at("runs").get<std::vector<std::string>>();
-  return d;
-}
-
 // Mean and 95 % t half-width of a sample (n = 1: NaN half-width).
 std::pair<double, double> mean_ci(const std::vector<double>& v) {
   if (v.empty()) return {NAN, NAN};
@@ -183,12 +154,12 @@ json optimize_json(const OptimizeSettings& s, const OptimizeResult& r) {
   json trace = json::array();
   for (const auto& t : r.trace) {
     trace.push_back(
-        {{"x", t.x}, {"objective", t.objective}, {"replayed", t.replayed}, {"result", result_json(t.result)}});
+        {{"x", t.x}, {"objective", t.objective}, {"replayed", t.replayed}, {"result", design_result_json(t.result)}});
   }
   json screening = json::array();
   for (const auto& [x, estimate] : r.screening) screening.push_back({{"x", x}, {"r_estimate", estimate}});
   json replicates = json::array();
-  for (const auto& d : r.replicates) replicates.push_back(result_json(d));
+  for (const auto& d : r.replicates) replicates.push_back(design_result_json(d));
   const auto num = [](double v) { return std::isfinite(v) ? json(v) : json(nullptr); };
   json half = json::array();
   for (double h : r.x_half_width) half.push_back(num(h));
@@ -242,6 +213,35 @@ std::string trace_csv(const OptimizeSettings& s, const OptimizeResult& r) {
 }
 
 }  // namespace
+
+json design_result_json(const DesignResult& d) {
+  const auto num = [](double v) { return std::isfinite(v) ? json(v) : json(nullptr); };
+  return {{"ok", d.ok},
+          {"reason", d.reason},
+          {"label", d.label},
+          {"r", num(d.r)},
+          {"r_ci", num(d.r_ci)},
+          {"m_virgin_g", num(d.m_virgin)},
+          {"m_virgin_ci_g", num(d.m_virgin_ci)},
+          {"m_regrind_g", num(d.m_regrind)},
+          {"m_regrind_ci_g", num(d.m_regrind_ci)},
+          {"runs", d.runs}};
+}
+
+DesignResult design_result_from(const json& j) {
+  DesignResult d;
+  d.ok = j.value("ok", false);
+  d.reason = j.value("reason", "");
+  d.label = j.value("label", "");
+  d.r = json_number(j, "r");
+  d.r_ci = json_number(j, "r_ci");
+  d.m_virgin = json_number(j, "m_virgin_g");
+  d.m_virgin_ci = json_number(j, "m_virgin_ci_g");
+  d.m_regrind = json_number(j, "m_regrind_g");
+  d.m_regrind_ci = json_number(j, "m_regrind_ci_g");
+  if (j.contains("runs")) d.runs = j.at("runs").get<std::vector<std::string>>();
+  return d;
+}
 
 std::unique_ptr<DesignEvaluator> dem_evaluator(const SweepSetup& setup, std::vector<std::string> names,
                                                jobs::Backend& backend, const Say& say) {
@@ -362,7 +362,7 @@ OptimizeResult optimize_design(const OptimizeSettings& s, DesignEvaluator& evalu
       const json j = json::parse(line, nullptr, false);
       if (j.is_discarded() || !j.contains("x") || !j.contains("note")) continue;
       const json note = json::parse(j.at("note").get<std::string>(), nullptr, false);
-      if (note.is_object()) results[round_design(s, j.at("x").get<std::vector<double>>())] = result_from(note);
+      if (note.is_object()) results[round_design(s, j.at("x").get<std::vector<double>>())] = design_result_from(note);
     }
   }
   const optimize::Objective objective = [&](const std::vector<double>& raw) -> optimize::Outcome {
@@ -382,7 +382,7 @@ OptimizeResult optimize_design(const OptimizeSettings& s, DesignEvaluator& evalu
     }
     const double f = objective_of(d, s.virgin_floor_g);
     // The journal's note carries the whole result, so a restart rebuilds the trace from it.
-    optimize::Outcome outcome{f, result_json(d).dump()};
+    optimize::Outcome outcome{f, design_result_json(d).dump()};
     if (!d.ok) outcome.value.reset();
     return outcome;
   };
@@ -394,7 +394,7 @@ OptimizeResult optimize_design(const OptimizeSettings& s, DesignEvaluator& evalu
     t.objective = e.f;
     t.replayed = e.replayed;
     const json note = json::parse(e.note, nullptr, false);
-    t.result = note.is_object() ? result_from(note) : DesignResult{};
+    t.result = note.is_object() ? design_result_from(note) : DesignResult{};
     if (!note.is_object()) t.result.reason = "no record";
     result.trace.push_back(std::move(t));
   }
@@ -487,12 +487,12 @@ OptimizeResult load_optimize_result(const fs::path& out) {
     p.x = t.at("x").get<std::vector<double>>();
     p.objective = t.at("objective");
     p.replayed = t.value("replayed", false);
-    p.result = result_from(t.at("result"));
+    p.result = design_result_from(t.at("result"));
     r.trace.push_back(std::move(p));
   }
   for (const auto& x : j.at("screening"))
     r.screening.push_back({x.at("x").get<std::vector<double>>(), json_number(x, "r_estimate")});
-  for (const auto& d : j.at("replicates")) r.replicates.push_back(result_from(d));
+  for (const auto& d : j.at("replicates")) r.replicates.push_back(design_result_from(d));
   return r;
 }
 

@@ -22,6 +22,8 @@
 #include <string>
 #include <vector>
 
+#include <nlohmann/json_fwd.hpp>
+
 #include "designer/optimize/Minimize.hpp"
 #include "designer/study/Sweep.hpp"
 
@@ -99,6 +101,10 @@ struct OptimizeResult {
   double r = NAN, r_ci = NAN;  ///< mean of the replicates, 95 % t-interval
   double m_virgin = NAN, m_virgin_ci = NAN, m_regrind = NAN, m_regrind_ci = NAN;
 };
+
+/// A design result as JSON (NaN as null) and back: result.json, the report's inputs.
+[[nodiscard]] nlohmann::json design_result_json(const DesignResult& d);
+[[nodiscard]] DesignResult design_result_from(const nlohmann::json& j);
 
 /// The objective of one design result (documented in docs/optimize.md).
 [[nodiscard]] double objective_of(const DesignResult& result, double virgin_floor_g);

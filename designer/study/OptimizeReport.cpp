@@ -182,30 +182,23 @@ std::string space_plot(const OptimumReportInput& in) {
            false,
            {r.r_ci}});
     }
-    if (in.analytic_r) {
-      report::Series est{"analytic estimate", {}, {}, "#1f77b4", false, true, {}};
-      for (int i = 0; i <= 60; ++i) {
-        const double x = r.lower[0] + (r.upper[0] - r.lower[0]) * i / 60.0;
-        est.x.push_back(x), est.y.push_back(in.analytic_r({x}));
-      }
-      spec.series.push_back(est);
+    if (!in.analytic.empty()) {
+      spec.series.push_back({"analytic estimate", in.analytic.x, in.analytic.r.at(0), "#1f77b4", false, true, {}});
     }
     spec.series.push_back({"R = 1", {r.lower[0], r.upper[0]}, {1, 1}, "#2ca02c", false, true, {}});
     return report::line_plot(spec);
   }
-  if (r.names.size() == 2 && in.analytic_r) {
+  if (r.names.size() == 2 && !in.analytic.empty()) {
     report::HeatMapSpec spec;
     spec.title = "|R - 1| of the analytic estimate (cells) over both parameters";
     spec.x_label = r.names[0];
     spec.y_label = r.names[1];
     spec.value_label = "cell: |R_estimate - 1|; the DEM evaluations are listed below";
-    for (int i = 0; i < 9; ++i) {
-      spec.x.push_back(r.lower[0] + (r.upper[0] - r.lower[0]) * i / 8.0);
-      spec.y.push_back(r.lower[1] + (r.upper[1] - r.lower[1]) * i / 8.0);
-    }
-    spec.value.assign(9, std::vector<double>(9, NAN));
-    for (size_t iy = 0; iy < 9; ++iy) {
-      for (size_t ix = 0; ix < 9; ++ix) spec.value[iy][ix] = std::abs(in.analytic_r({spec.x[ix], spec.y[iy]}) - 1);
+    spec.x = in.analytic.x;
+    spec.y = in.analytic.y;
+    spec.value = in.analytic.r;
+    for (auto& row : spec.value) {
+      for (double& v : row) v = std::abs(v - 1);
     }
     return report::heat_map(spec);
   }
@@ -370,23 +363,23 @@ ReportFiles write_optimum_report(const OptimumReportInput& in, const Say& say, b
       "<h2>Evaluations</h2>\n<table><tr><th>#</th><th class=\"l\">design</th><th>R</th><th>± 95 %</th>"
       "<th>m_rev virgin</th><th>m_rev regrind</th><th>R estimate</th><th>objective</th><th "
       "class=\"l\">status</th></tr>\n";
-  const auto row = [&](const std::string& what, const TracePoint& t) {
+  const auto row = [&](const std::string& what, const TracePoint& t, double estimate) {
     html += fmt::format(
         "<tr><td>{}</td><td class=\"l\">{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td>"
         "<td class=\"l{}\">{}</td></tr>\n",
         what, xml_escape(t.result.label), number_cell(t.result.r), number_cell(t.result.r_ci),
-        number_cell(t.result.m_virgin), number_cell(t.result.m_regrind),
-        number_cell(in.analytic_r ? in.analytic_r(t.x) : NAN), number_cell(t.objective, "{:.4g}"),
-        t.result.ok ? "" : " fail",
+        number_cell(t.result.m_virgin), number_cell(t.result.m_regrind), number_cell(estimate),
+        number_cell(t.objective, "{:.4g}"), t.result.ok ? "" : " fail",
         t.result.ok ? (t.replayed ? "ok (from the journal)" : "ok") : xml_escape(t.result.reason));
   };
-  for (size_t i = 0; i < r.trace.size(); ++i) row(std::to_string(i + 1), r.trace[i]);
+  for (size_t i = 0; i < r.trace.size(); ++i)
+    row(std::to_string(i + 1), r.trace[i], i < in.analytic.at_trace.size() ? in.analytic.at_trace[i] : NAN);
   for (size_t i = 0; i < r.replicates.size(); ++i) {
     TracePoint t;
     t.x = r.x_best;
     t.result = r.replicates[i];
     t.objective = NAN;
-    row(fmt::format("seed {}", r.seed + int(i)), t);
+    row(fmt::format("seed {}", r.seed + int(i)), t, in.analytic.at_best);
   }
   html += "</table>\n<p class=\"note\">Also as <a href=\"../../optimize/" + r.folder.filename().string() +
           "/trace.csv\">trace.csv</a>.</p>\n";
@@ -406,6 +399,121 @@ ReportFiles write_optimum_report(const OptimumReportInput& in, const Say& say, b
     say(fmt::format("optimum report: {}{}", files.index.string(),
                     files.pdf.empty() ? "" : " and " + files.pdf.string()));
   return files;
+}
+
+}  // namespace designer::study
+
+namespace designer::study {
+namespace {
+
+constexpr const char* kReportInput = "report.json";  // in optimize/<hash>/
+constexpr const char* kBaseStudy = "study.toml";
+
+nlohmann::json number_or_null(double v) {
+  return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr);
+}
+std::vector<double> numbers_of(const nlohmann::json& a) {
+  std::vector<double> out;
+  for (const auto& v : a) out.push_back(v.is_number() ? v.get<double>() : NAN);
+  return out;
+}
+nlohmann::json numbers_json(const std::vector<double>& v) {
+  nlohmann::json a = nlohmann::json::array();
+  for (double x : v) a.push_back(number_or_null(x));
+  return a;
+}
+nlohmann::json optional_result(const std::optional<DesignResult>& d) {
+  return d ? design_result_json(*d) : nlohmann::json(nullptr);
+}
+std::optional<DesignResult> optional_result_from(const nlohmann::json& j) {
+  if (!j.is_object()) return std::nullopt;
+  return design_result_from(j);
+}
+
+}  // namespace
+
+AnalyticSamples sample_analytic(const OptimizeResult& result,
+                                const std::function<double(const std::vector<double>&)>& estimate) {
+  AnalyticSamples a;
+  if (!estimate || result.names.empty() || result.names.size() > 2) return a;
+  // One parameter: a curve of 61 points; two: the 9 x 9 cells of the map.
+  const int cells = result.names.size() == 1 ? 60 : 8;
+  for (int i = 0; i <= cells; ++i) a.x.push_back(result.lower[0] + (result.upper[0] - result.lower[0]) * i / cells);
+  if (result.names.size() == 2) {
+    for (int i = 0; i <= cells; ++i) a.y.push_back(result.lower[1] + (result.upper[1] - result.lower[1]) * i / cells);
+    for (double y : a.y) {
+      a.r.emplace_back();
+      for (double x : a.x) a.r.back().push_back(estimate({x, y}));
+    }
+  } else {
+    a.r.emplace_back();
+    for (double x : a.x) a.r.back().push_back(estimate({x}));
+  }
+  for (const auto& t : result.trace) a.at_trace.push_back(estimate(t.x));
+  if (!result.x_best.empty()) a.at_best = estimate(result.x_best);
+  return a;
+}
+
+void save_report_input(const OptimumReportInput& in) {
+  nlohmann::json window = nlohmann::json::array();
+  for (const auto& p : in.process_window) {
+    window.push_back(
+        {{"rpm", p.rpm}, {"optimum", optional_result(p.optimum)}, {"standard", optional_result(p.standard)}});
+  }
+  nlohmann::json rows = nlohmann::json::array();
+  for (const auto& r : in.analytic.r) rows.push_back(numbers_json(r));
+  nlohmann::json sweep = nlohmann::json::array();
+  for (const auto& [x, r, ci] : in.sweep_points) sweep.push_back(numbers_json({x, r, ci}));
+  const nlohmann::json j = {{"standard", optional_result(in.standard)},
+                            {"standard_label", in.standard_label},
+                            {"analytic",
+                             {{"x", numbers_json(in.analytic.x)},
+                              {"y", numbers_json(in.analytic.y)},
+                              {"r", rows},
+                              {"at_trace", numbers_json(in.analytic.at_trace)},
+                              {"at_best", number_or_null(in.analytic.at_best)}}},
+                            {"analytic_note", in.analytic_note},
+                            {"command", in.command},
+                            {"sweep_points", sweep},
+                            {"process_window", window}};
+  core::write_file_atomic(in.result.folder / kBaseStudy, params::dump_study(in.study));
+  core::write_file_atomic(in.result.folder / kReportInput, j.dump(1) + "\n");
+}
+
+OptimumReportInput load_report_input(const std::filesystem::path& out) {
+  OptimumReportInput in;
+  in.out = out;
+  in.result = load_optimize_result(out);
+  const auto file = in.result.folder / kReportInput;
+  const nlohmann::json j = read_json(file);
+  if (j.is_null() || !std::filesystem::exists(in.result.folder / kBaseStudy)) {
+    throw core::InputError(file.string(),
+                           "is missing: the optimize run predates rebuildable reports or did not finish; run the same "
+                           "designer optimize command again (it replays its journal)");
+  }
+  in.study = params::load_study(in.result.folder / kBaseStudy);
+  in.standard = optional_result_from(j.value("standard", nlohmann::json()));
+  in.standard_label = j.value("standard_label", "");
+  const auto& a = j.at("analytic");
+  in.analytic.x = numbers_of(a.at("x"));
+  in.analytic.y = numbers_of(a.at("y"));
+  for (const auto& row : a.at("r")) in.analytic.r.push_back(numbers_of(row));
+  in.analytic.at_trace = numbers_of(a.at("at_trace"));
+  in.analytic.at_best = json_number(a, "at_best");
+  in.analytic_note = j.value("analytic_note", "");
+  in.command = j.value("command", "");
+  for (const auto& p : j.at("sweep_points")) {
+    const auto v = numbers_of(p);
+    if (v.size() == 3) in.sweep_points.emplace_back(v[0], v[1], v[2]);
+  }
+  for (const auto& p : j.at("process_window")) {
+    WindowPoint w;
+    w.rpm = p.value("rpm", 0.0);
+    w.optimum = optional_result_from(p.value("optimum", nlohmann::json()));
+    w.standard = optional_result_from(p.value("standard", nlohmann::json()));
+    in.process_window.push_back(std::move(w));
+  }
+  return in;
 }
 
 }  // namespace designer::study

@@ -4,6 +4,7 @@
 // report.pdf where a headless Chromium can print it. The sweep report links to it and keeps
 // it when it is rebuilt.
 
+#include <cmath>
 #include <filesystem>
 #include <functional>
 #include <optional>
@@ -17,6 +18,21 @@
 
 namespace designer::study {
 
+/// The analytic estimate as the report shows it, sampled once, so that the report is data
+/// (designer report rebuilds it from the results tree): R over a grid of the design space and
+/// at each evaluated design.
+struct AnalyticSamples {
+  std::vector<double> x, y;            ///< grid of the first and (two parameters) the second parameter
+  std::vector<std::vector<double>> r;  ///< r[iy][ix]; one parameter: one row
+  std::vector<double> at_trace;        ///< at each design of the trace, in order
+  double at_best = NAN;                ///< at the optimum
+  [[nodiscard]] bool empty() const { return x.empty(); }
+};
+
+/// Samples `estimate` (may be empty: no samples) for the report of `result`.
+[[nodiscard]] AnalyticSamples sample_analytic(const OptimizeResult& result,
+                                              const std::function<double(const std::vector<double>&)>& estimate);
+
 /// One screw speed of the process window: the optimum and the standard feed zone there.
 struct WindowPoint {
   double rpm = 0;
@@ -29,8 +45,7 @@ struct OptimumReportInput {
   params::Study study;                   ///< the base study: the optimum is it with x_best applied
   std::optional<DesignResult> standard;  ///< the standard feed zone (D_Z,max = 38 mm) at the same settings
   std::string standard_label;
-  /// The analytic estimate of R(x) (fitted factors), for the surface over the design space.
-  std::function<double(const std::vector<double>&)> analytic_r;
+  AnalyticSamples analytic;   ///< the analytic estimate of R(x) (fitted factors)
   std::string analytic_note;  ///< how the estimate was fitted, and how well it predicts
   std::string command;
   /// R of a sweep in the same folder over the same single parameter: x, R, its 95 % half-width.
@@ -40,5 +55,12 @@ struct OptimumReportInput {
 };
 
 ReportFiles write_optimum_report(const OptimumReportInput& input, const Say& say, bool want_pdf = true);
+
+/// Keeps the report's inputs beside the optimize result (optimize/<hash>/report.json and the
+/// base study as study.toml), so that designer report can rebuild the report.
+void save_report_input(const OptimumReportInput& input);
+
+/// The report inputs of the last optimize run in `out`; InputError when there are none.
+[[nodiscard]] OptimumReportInput load_report_input(const std::filesystem::path& out);
 
 }  // namespace designer::study

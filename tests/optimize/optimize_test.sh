@@ -4,7 +4,8 @@
 # optimisation (phi_Z on the 38 mm feed zone) finishes with replicates, the standard feed
 # zone and its report (STEP/STL/GLB, 3D view); killed with -9 after its first design and run
 # again, it replays the journal and completes; run once more, it repeats no simulation; run
-# with --speeds, it adds the process window without repeating the search.
+# with --speeds, it adds the process window without repeating the search; designer report
+# rebuilds the optimum report from the results tree.
 # Usage: optimize_test.sh <designer> <source dir>
 set -uo pipefail
 designer=$1
@@ -26,15 +27,6 @@ python3 -c "import sys; sys.exit(0 if float('$r15') > float('$r10') else 1)" &&
 
 # --- bad input: exit 2, the parameter named, nothing written ---------------------------------------
 args=(optimize --study "$study" --set barrel.d_z_max_mm=38 --fidelity smoke --jobs 2 --ranks 1)
-bad() {
-  local what=$1 pattern=$2
-  shift 2
-  "$designer" "${args[@]}" "$@" --out "$work/bad" > "$work/bad.txt" 2>&1
-  local status=$?
-  [[ $status -eq 2 ]] && grep -q -- "$pattern" "$work/bad.txt" && [[ ! -e "$work/bad" ]] &&
-    pass "bad input ($what): exit 2, names $pattern, writes nothing" ||
-    { fail "bad input ($what): exit $status"; cat "$work/bad.txt"; }
-}
 bad "nothing varied" "--vary"
 bad "no bounds" "--phi" --phi 10
 bad "unknown algorithm" "--algorithm" --phi 5:15 --algorithm newton
@@ -121,5 +113,20 @@ svg=$out/report/optimum/figures/process_window.svg
   grep -q "<tr><td>150</td>" "$out/report/optimum/index.html" && grep -q "<tr><td>100</td>" "$out/report/optimum/index.html" &&
   pass "process window: 100 rpm from the cache, 150 rpm in 2 new runs, plot and table in the report" ||
   { fail "process window (exit $status, $new_runs new runs)"; cat "$work/window.txt"; }
+
+# designer report rebuilds the optimum report from the results tree alone: the same figures.
+cp "$svg" "$work/window-1.svg"
+cp "$out/report/optimum/figures/design_space.svg" "$work/space-1.svg"
+rm -rf "$out/report"
+"$designer" report "$out" --no-pdf > "$work/rebuild.txt" 2>&1
+status=$?
+[[ $status -eq 0 && -s "$out/report/optimum/index.html" ]] && cmp -s "$svg" "$work/window-1.svg" &&
+  cmp -s "$out/report/optimum/figures/design_space.svg" "$work/space-1.svg" &&
+  [[ -s "$out/report/optimum/cad/cad/barrel.step" ]] &&
+  pass "designer report rebuilds the optimum report (same figures, CAD files)" ||
+  { fail "designer report (exit $status)"; cat "$work/rebuild.txt"; }
+"$designer" report "$work" > "$work/no-results.txt" 2>&1
+[[ $? -eq 2 ]] && grep -q "is not a results folder" "$work/no-results.txt" &&
+  pass "designer report on a folder without results exits 2" || { fail "report on no results"; cat "$work/no-results.txt"; }
 
 finish

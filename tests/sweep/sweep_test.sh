@@ -15,15 +15,6 @@ args=(sweep --study "$source_dir/sweeps/default.toml" --set barrel.d_z_max_mm=38
       --fidelity smoke --jobs 2 --ranks 1)
 
 # --- bad input: exit 2, the parameter named, nothing written ---------------------------------
-bad() {
-  local what=$1 pattern=$2
-  shift 2
-  "$designer" "${args[@]}" "$@" --out "$work/bad" > "$work/bad.txt" 2>&1
-  local status=$?
-  [[ $status -eq 2 ]] && grep -q -- "$pattern" "$work/bad.txt" && [[ ! -e "$work/bad" ]] &&
-    pass "bad input ($what): exit 2, names $pattern, writes nothing" ||
-    { fail "bad input ($what): exit $status"; cat "$work/bad.txt"; }
-}
 bad "range syntax" "--phi" --phi 5:x
 bad "range order" "the end must be >= the start" --phi 15:5
 bad "value out of range" "barrel.phi_z_deg" --phi 5,95

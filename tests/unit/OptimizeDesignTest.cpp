@@ -6,6 +6,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <fstream>
+#include <iterator>
 #include <random>
 
 #include "designer/core/Interrupt.hpp"
@@ -259,6 +261,11 @@ TEST(OptimizeDesign, TwoParametersEndOnTheRIsOneLine) {
   EXPECT_TRUE(std::isnan(r.r_one_at));  // a line of solutions, no single point
 }
 
+std::string contents(const fs::path& file) {
+  std::ifstream in(file);
+  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+
 TEST(OptimizeDesign, TheReportOfTwoParametersHasTheMapTheTraceAndTheOptimumsFiles) {
   TempDir dir;
   Plane model;
@@ -268,19 +275,60 @@ TEST(OptimizeDesign, TheReportOfTwoParametersHasTheMapTheTraceAndTheOptimumsFile
   study::OptimumReportInput in;
   in.out = dir.path;
   in.result = study::optimize_design(s, model, dir.path, nullptr);
-  in.analytic_r = Plane::truth;
+  in.analytic = study::sample_analytic(in.result, Plane::truth);
   in.command = "test";
+  ASSERT_GE(in.result.trace.size(), 3u);
+  in.process_window = {{60, in.result.trace[0].result, std::nullopt},
+                       {100, in.result.trace[1].result, in.result.trace[2].result}};
   const auto files = study::write_optimum_report(in, nullptr, false);
   const fs::path report = dir.path / "report" / "optimum";
   EXPECT_EQ(files.index, report / "index.html");
-  for (const char* f : {"index.html", "figures/design_space.svg", "figures/trace_objective.svg",
-                        "figures/trace_phi_z_deg.svg", "figures/trace_d_z_max_mm.svg", "figures/half_section.svg",
-                        "figures/view_3d.svg", "cad/cad/barrel.step", "cad/meshes/screw.glb", "optimum.toml"}) {
+  for (const char* f :
+       {"index.html", "figures/design_space.svg", "figures/trace_objective.svg", "figures/trace_phi_z_deg.svg",
+        "figures/trace_d_z_max_mm.svg", "figures/half_section.svg", "figures/view_3d.svg", "figures/process_window.svg",
+        "cad/cad/barrel.step", "cad/meshes/screw.glb", "optimum.toml"}) {
     EXPECT_TRUE(fs::exists(report / f) && fs::file_size(report / f) > 0) << f;
   }
+  // The samples hold the estimate's R at the corners of the bounds.
+  ASSERT_EQ(in.analytic.r.size(), 9u);
+  EXPECT_NEAR(in.analytic.r[0][0], Plane::truth({s.lower[0], s.lower[1]}), 1e-12);
+  EXPECT_NEAR(in.analytic.r[8][8], Plane::truth({s.upper[0], s.upper[1]}), 1e-12);
   // The optimum's study file holds the optimum's values.
   const auto optimum = params::load_study(report / "optimum.toml");
   EXPECT_NEAR(optimum.geometry.barrel.d_z_max * 1e3, in.result.x_best[1], 1e-9);
+
+  // Kept beside the result and read back (what designer report does), the inputs rebuild the
+  // same figures and tables.
+  study::save_report_input(in);
+  const std::string map = contents(report / "figures/design_space.svg");
+  const std::string window = contents(report / "figures/process_window.svg");
+  const std::string page = contents(report / "index.html");
+  fs::remove_all(dir.path / "report");
+  const auto again = study::load_report_input(dir.path);
+  EXPECT_EQ(again.process_window.size(), 2u);
+  EXPECT_FALSE(again.process_window[0].standard.has_value());
+  (void)study::write_optimum_report(again, nullptr, false);
+  EXPECT_EQ(contents(report / "figures/design_space.svg"), map);
+  EXPECT_EQ(contents(report / "figures/process_window.svg"), window);
+  const auto table = [](const std::string& html) { return html.substr(html.find("<h2>Evaluations</h2>")); };
+  EXPECT_EQ(table(contents(report / "index.html")), table(page));
+}
+
+TEST(OptimizeDesign, AReportWithoutKeptInputsNamesTheFileAndTheRemedy) {
+  TempDir dir;
+  ClosedForm model;
+  auto s = settings();
+  s.max_evaluations = 3;
+  s.replicates = 1;
+  (void)study::optimize_design(s, model, dir.path, nullptr);
+  try {
+    (void)study::load_report_input(dir.path);
+    FAIL() << "expected an InputError";
+  } catch (const core::InputError& error) {
+    const std::string text = error.what();
+    EXPECT_NE(text.find("report.json"), std::string::npos) << text;
+    EXPECT_NE(text.find("run the same designer optimize command again"), std::string::npos) << text;
+  }
 }
 
 TEST(OptimizeDesign, DesignsAreRoundedSoThatGridPointsHitTheCache) {
