@@ -146,7 +146,8 @@ std::pair<std::string, std::string> process_window(const std::vector<WindowPoint
       "</table>\n<p class=\"note\">One seed per speed. A feed zone whose mass flow grows in proportion to the "
       "speed conveys the same mass per revolution at every speed; where regrind's line bends away from virgin's, R "
       "depends on the speed.</p>\n";
-  return {report::line_plot(spec), table};
+  // No plot when no speed has a value (every run failed): the table says why.
+  return {spec.series.empty() ? std::string() : report::line_plot(spec), table};
 }
 
 // The design space: DEM R with its interval over the first parameter, the analytic estimate
@@ -350,13 +351,15 @@ ReportFiles write_optimum_report(const OptimumReportInput& in, const Say& say, b
     html +=
         "<p class=\"note\">No screw speeds were given. The process window (throughput over screw speed for virgin "
         "and regrind at the standard and the optimum geometry) evaluates both designs at each speed of "
-        "<code>speeds_rpm = [50, 100, 150]</code> in the study's [study] table, or of <code>--speeds "
-        "50,100,150</code>; "
-        "a re-run of the same command adds it without repeating the search.</p>\n";
+        "<code>speeds_rpm = [50, 100, 150]</code> in the study's [study] table, or of "
+        "<code>--speeds 50,100,150</code>; a re-run of the same command adds it without repeating the search.</p>\n";
   } else {
     const auto [plot, table] = process_window(in.process_window);
-    figures["process_window.svg"] = plot;
-    html += "<div class=\"fig\">" + inline_svg(plot) + "</div>\n" + table;
+    if (!plot.empty()) {
+      figures["process_window.svg"] = plot;
+      html += "<div class=\"fig\">" + inline_svg(plot) + "</div>\n";
+    }
+    html += table;
   }
 
   html +=
