@@ -96,8 +96,19 @@ std::vector<std::string> trace_plots(const OptimizeResult& r) {
 }
 
 // Mass flow (kg/h) over screw speed for both materials at the optimum (solid) and the
-// standard (dashed), and the table of m_rev, R and kg/h per speed.
-std::pair<std::string, std::string> process_window(const std::vector<WindowPoint>& window) {
+// standard (dashed), and the table of m_rev, R and kg/h per speed. An optimum at 38 mm is
+// the standard feed zone itself: then it is drawn and listed once.
+std::pair<std::string, std::string> process_window(std::vector<WindowPoint> window) {
+  bool standard_is_optimum = false;
+  for (const auto& p : window) standard_is_optimum = standard_is_optimum || p.standard.has_value();
+  for (const auto& p : window) {
+    standard_is_optimum =
+        standard_is_optimum &&
+        (!p.standard || (p.optimum && p.standard->label == p.optimum->label && p.standard->runs == p.optimum->runs));
+  }
+  if (standard_is_optimum) {
+    for (auto& p : window) p.standard.reset();
+  }
   report::PlotSpec spec;
   spec.title = "Process window: mass flow over screw speed (95 % intervals)";
   spec.x_label = "screw speed [1/min]";
@@ -137,13 +148,15 @@ std::pair<std::string, std::string> process_window(const std::vector<WindowPoint
       cells += fmt::format("<td>{}</td><td>{}</td><td>{}</td>", pm((*d)->r, (*d)->r_ci),
                            pm(kg_h((*d)->m_virgin, p.rpm), kg_h((*d)->m_virgin_ci, p.rpm), "{:.1f}"),
                            pm(kg_h((*d)->m_regrind, p.rpm), kg_h((*d)->m_regrind_ci, p.rpm), "{:.1f}"));
-      if (!(*d)->ok) status += ((status.empty() ? "" : "; ") + xml_escape((*d)->reason));
+      if (!(*d)->ok) status += (status.empty() ? "" : "; ") + xml_escape((*d)->reason);
     }
     table += fmt::format("<tr><td>{}</td>{}<td class=\"l{}\">{}</td></tr>\n", core::format_number(p.rpm), cells,
                          status.empty() ? "" : " fail", status.empty() ? "ok" : status);
   }
+  table += "</table>\n<p class=\"note\">";
+  if (standard_is_optimum) table += "The optimum is the standard feed zone (D_Z,max = 38 mm) here. ";
   table +=
-      "</table>\n<p class=\"note\">One seed per speed. A feed zone whose mass flow grows in proportion to the "
+      "One seed per speed. A feed zone whose mass flow grows in proportion to the "
       "speed conveys the same mass per revolution at every speed; where regrind's line bends away from virgin's, R "
       "depends on the speed.</p>\n";
   // No plot when no speed has a value (every run failed): the table says why.

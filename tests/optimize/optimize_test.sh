@@ -109,9 +109,10 @@ grep -q "search: 4 evaluations (4 replayed" "$work/third.txt" && cmp -s "$work/t
 status=$?
 new_runs=$(( $(ls -d "$out"/runs/*/ | wc -l) - runs_before ))
 svg=$out/report/optimum/figures/process_window.svg
-[[ $status -eq 0 && $new_runs -eq 2 ]] && grep -q "virgin, optimum" "$svg" && grep -q "regrind, standard (38 mm)" "$svg" &&
+[[ $status -eq 0 && $new_runs -eq 2 ]] && grep -q "virgin, optimum" "$svg" && grep -q "regrind, optimum" "$svg" &&
+  ! grep -q "standard (38 mm)" "$svg" && grep -q "The optimum is the standard feed zone" "$out/report/optimum/index.html" &&
   grep -q "<tr><td>150</td>" "$out/report/optimum/index.html" && grep -q "<tr><td>100</td>" "$out/report/optimum/index.html" &&
-  pass "process window: 100 rpm from the cache, 150 rpm in 2 new runs, plot and table in the report" ||
+  pass "process window: 100 rpm from the cache, 150 rpm in 2 new runs, plot and table (the optimum drawn once)" ||
   { fail "process window (exit $status, $new_runs new runs)"; cat "$work/window.txt"; }
 
 # designer report rebuilds the optimum report from the results tree alone: the same figures.

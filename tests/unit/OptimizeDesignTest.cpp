@@ -280,6 +280,8 @@ TEST(OptimizeDesign, TheReportOfTwoParametersHasTheMapTheTraceAndTheOptimumsFile
   ASSERT_GE(in.result.trace.size(), 3u);
   in.process_window = {{60, in.result.trace[0].result, std::nullopt},
                        {100, in.result.trace[1].result, in.result.trace[2].result}};
+  in.process_window[1].optimum->label = "optimum";
+  in.process_window[1].standard->label = "standard";  // another design: drawn dashed
   const auto files = study::write_optimum_report(in, nullptr, false);
   const fs::path report = dir.path / "report" / "optimum";
   EXPECT_EQ(files.index, report / "index.html");
@@ -302,6 +304,7 @@ TEST(OptimizeDesign, TheReportOfTwoParametersHasTheMapTheTraceAndTheOptimumsFile
   study::save_report_input(in);
   const std::string map = contents(report / "figures/design_space.svg");
   const std::string window = contents(report / "figures/process_window.svg");
+  EXPECT_NE(window.find("regrind, standard (38 mm)"), std::string::npos);
   const std::string page = contents(report / "index.html");
   fs::remove_all(dir.path / "report");
   const auto again = study::load_report_input(dir.path);
