@@ -5,7 +5,8 @@
 # zone and its report (STEP/STL/GLB, 3D view); killed with -9 after its first design and run
 # again, it replays the journal and completes; run once more, it repeats no simulation; run
 # with --speeds, it adds the process window without repeating the search; designer report
-# rebuilds the optimum report from the results tree.
+# rebuilds the optimum report from the results tree; with --screen analytic the DEM search
+# starts where the analytic estimate put it.
 # Usage: optimize_test.sh <designer> <source dir>
 set -uo pipefail
 designer=$1
@@ -129,5 +130,22 @@ status=$?
 "$designer" report "$work" > "$work/no-results.txt" 2>&1
 [[ $? -eq 2 ]] && grep -q "is not a results folder" "$work/no-results.txt" &&
   pass "designer report on a folder without results exits 2" || { fail "report on no results"; cat "$work/no-results.txt"; }
+
+# --- screening: the analytic model first, the DEM search starts at its answer ---------------------
+screened=$work/screened
+"$designer" "${args[@]}" --vary phi_z_deg=8:12 --screen analytic --max-evals 3 --replicates 1 --no-standard \
+  --out "$screened" > "$work/screen.txt" 2>&1
+status=$?
+python3 - "$screened" <<'PY' && [[ $status -eq 0 ]] && grep -q "^screening with the analytic model: " "$work/screen.txt" && pass "--screen analytic: the DEM search starts at the analytic answer (start.json)" || { fail "--screen analytic (exit $status)"; cat "$work/screen.txt"; }
+import json, sys
+folder = json.load(open(sys.argv[1] + "/optimize/latest.json"))["folder"]
+d = f"{sys.argv[1]}/optimize/{folder}"
+start = json.load(open(d + "/start.json"))
+r = json.load(open(d + "/result.json"))
+assert len(start["screening"]) >= 10, len(start["screening"])
+assert 8 <= start["x0"][0] <= 12, start["x0"]
+assert r["trace"][0]["x"] == start["x0"], (r["trace"][0]["x"], start["x0"])
+assert 1 <= len(r["trace"]) <= 3, len(r["trace"])
+PY
 
 finish
