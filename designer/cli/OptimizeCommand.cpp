@@ -3,6 +3,7 @@
 
 #include <fmt/format.h>
 
+#include <cmath>
 #include <memory>
 
 #include "Commands.hpp"
@@ -214,7 +215,9 @@ Runner add_optimize_command(CLI::App& app) {
       const auto it = std::find(names.begin(), names.end(), "barrel.d_z_max_mm");
       if (it == names.end()) {
         names.push_back("barrel.d_z_max_mm");
-        x_optimum.push_back(study.geometry.barrel.d_z_max * 1e3);
+        // In mm as the study file gave it (m -> mm is not exact: 0.0473 * 1e3 != 47.3), so
+        // that the optimum's point is the search's own and comes from the cache.
+        x_optimum.push_back(std::round(study.geometry.barrel.d_z_max * 1e9) / 1e6);
         x_standard.push_back(kStandardFillingMm);
       } else {
         x_standard[static_cast<size_t>(it - names.begin())] = kStandardFillingMm;
