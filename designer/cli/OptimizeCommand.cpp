@@ -12,6 +12,7 @@
 #include "designer/core/Interrupt.hpp"
 #include "designer/core/Text.hpp"
 #include "designer/params/Parameters.hpp"
+#include "designer/params/Range.hpp"
 #include "designer/study/AnalyticFit.hpp"
 #include "designer/study/Optimize.hpp"
 #include "designer/study/OptimizeReport.hpp"
@@ -36,34 +37,29 @@ struct OptimizeArgs {
   std::string speeds;  // a,b,c (default: the study's speeds_rpm)
 };
 
-// --speeds "50,100,150": sorted, each in the accepted range, none twice.
+// --speeds: a value list as for the sweep axes (50,100,150 or 50:150:50), each in the
+// accepted range, none twice; sorted.
 std::vector<double> parse_speeds(const std::string& text, std::vector<core::Issue>& issues) {
   std::vector<double> out;
-  size_t begin = 0;
-  while (begin <= text.size()) {
-    const size_t end = std::min(text.find(',', begin), text.size());
-    const std::string word = text.substr(begin, end - begin);
-    double value = NAN;
-    try {
-      size_t used = 0;
-      value = std::stod(word, &used);
-      if (used != word.size()) value = NAN;
-    } catch (const std::exception&) {
-    }
-    if (!(value >= params::kRpmMin && value <= params::kRpmMax)) {
-      issues.push_back(
-          {"--speeds", fmt::format("= {}: \"{}\" is not a screw speed in {}..{} 1/min (give e.g. 50,100,150)", text,
-                                   word, core::format_number(params::kRpmMin), core::format_number(params::kRpmMax))});
-      return {};
-    }
-    if (std::find(out.begin(), out.end(), value) != out.end()) {
-      issues.push_back({"--speeds", fmt::format("= {}: {} is listed twice", text, word)});
-      return {};
-    }
-    out.push_back(value);
-    begin = end + 1;
+  try {
+    out = params::parse_range(text, "--speeds");
+  } catch (const core::InputError& error) {
+    issues.insert(issues.end(), error.issues().begin(), error.issues().end());
+    return {};
   }
   std::sort(out.begin(), out.end());
+  for (size_t i = 0; i < out.size(); ++i) {
+    if (!(out[i] >= params::kRpmMin && out[i] <= params::kRpmMax)) {
+      issues.push_back(
+          {"--speeds", fmt::format("= {}: {} is not a screw speed in {}..{} 1/min", text, core::format_number(out[i]),
+                                   core::format_number(params::kRpmMin), core::format_number(params::kRpmMax))});
+      return {};
+    }
+    if (i > 0 && out[i] == out[i - 1]) {
+      issues.push_back({"--speeds", fmt::format("= {}: {} is listed twice", text, core::format_number(out[i]))});
+      return {};
+    }
+  }
   return out;
 }
 

@@ -13,4 +13,7 @@ namespace designer::study {
 /// The number under `key`, or NaN when it is missing or not a number (null for "no value").
 [[nodiscard]] double json_number(const nlohmann::json& j, const char* key);
 
+/// The number as JSON, null when it is NaN or infinite (what json_number reads back as NaN).
+[[nodiscard]] nlohmann::json number_or_null(double v);
+
 }  // namespace designer::study

@@ -160,9 +160,8 @@ json optimize_json(const OptimizeSettings& s, const OptimizeResult& r) {
   for (const auto& [x, estimate] : r.screening) screening.push_back({{"x", x}, {"r_estimate", estimate}});
   json replicates = json::array();
   for (const auto& d : r.replicates) replicates.push_back(design_result_json(d));
-  const auto num = [](double v) { return std::isfinite(v) ? json(v) : json(nullptr); };
   json half = json::array();
-  for (double h : r.x_half_width) half.push_back(num(h));
+  for (double h : r.x_half_width) half.push_back(number_or_null(h));
   return {{"names", s.names},
           {"lower", s.lower},
           {"upper", s.upper},
@@ -177,13 +176,13 @@ json optimize_json(const OptimizeSettings& s, const OptimizeResult& r) {
           {"stop_reason", r.stop_reason},
           {"x_best", r.x_best},
           {"x_half_width", half},
-          {"r_one_at", num(r.r_one_at)},
-          {"r", num(r.r)},
-          {"r_ci", num(r.r_ci)},
-          {"m_virgin_g", num(r.m_virgin)},
-          {"m_virgin_ci_g", num(r.m_virgin_ci)},
-          {"m_regrind_g", num(r.m_regrind)},
-          {"m_regrind_ci_g", num(r.m_regrind_ci)},
+          {"r_one_at", number_or_null(r.r_one_at)},
+          {"r", number_or_null(r.r)},
+          {"r_ci", number_or_null(r.r_ci)},
+          {"m_virgin_g", number_or_null(r.m_virgin)},
+          {"m_virgin_ci_g", number_or_null(r.m_virgin_ci)},
+          {"m_regrind_g", number_or_null(r.m_regrind)},
+          {"m_regrind_ci_g", number_or_null(r.m_regrind_ci)},
           {"trace", trace},
           {"screening", screening},
           {"replicates", replicates}};
@@ -215,16 +214,15 @@ std::string trace_csv(const OptimizeSettings& s, const OptimizeResult& r) {
 }  // namespace
 
 json design_result_json(const DesignResult& d) {
-  const auto num = [](double v) { return std::isfinite(v) ? json(v) : json(nullptr); };
   return {{"ok", d.ok},
           {"reason", d.reason},
           {"label", d.label},
-          {"r", num(d.r)},
-          {"r_ci", num(d.r_ci)},
-          {"m_virgin_g", num(d.m_virgin)},
-          {"m_virgin_ci_g", num(d.m_virgin_ci)},
-          {"m_regrind_g", num(d.m_regrind)},
-          {"m_regrind_ci_g", num(d.m_regrind_ci)},
+          {"r", number_or_null(d.r)},
+          {"r_ci", number_or_null(d.r_ci)},
+          {"m_virgin_g", number_or_null(d.m_virgin)},
+          {"m_virgin_ci_g", number_or_null(d.m_virgin_ci)},
+          {"m_regrind_g", number_or_null(d.m_regrind)},
+          {"m_regrind_ci_g", number_or_null(d.m_regrind_ci)},
           {"runs", d.runs}};
 }
 

@@ -425,9 +425,6 @@ namespace {
 constexpr const char* kReportInput = "report.json";  // in optimize/<hash>/
 constexpr const char* kBaseStudy = "study.toml";
 
-nlohmann::json number_or_null(double v) {
-  return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr);
-}
 std::vector<double> numbers_of(const nlohmann::json& a) {
   std::vector<double> out;
   for (const auto& v : a) out.push_back(v.is_number() ? v.get<double>() : NAN);
