@@ -3,8 +3,11 @@
 #include <fmt/format.h>
 #include <gmsh.h>
 
+#include <unistd.h>
+
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
 #include <numbers>
 
 #include "designer/core/Error.hpp"
@@ -289,13 +292,39 @@ PartOutput build_barrel_and_hopper(const params::FeedZoneSpec& spec, const CadOp
   return output;
 }
 
+// A solid built in metres, in mm: written as BREP and read back with gmsh's import scaling,
+// a similarity transform. (occ::dilate goes through a general transform that turns the
+// helical faces into approximations: +0.54 % volume on the two-flight screw.)
+int to_mm(int volume) {
+  const std::filesystem::path brep =
+      std::filesystem::temp_directory_path() / fmt::format("designer-screw-{}.brep", ::getpid());
+  occ::synchronize();
+  keep_only_volumes({volume});
+  gmsh::write(brep.string());
+  vectorpair all, imported;
+  occ::getEntities(all);
+  occ::remove(all, true);
+  gmsh::option::setNumber("Geometry.OCCScaling", kMm);
+  occ::importShapes(brep.string(), imported);
+  gmsh::option::setNumber("Geometry.OCCScaling", 1);
+  std::filesystem::remove(brep);
+  return single_volume(imported, "reading the screw back in mm");
+}
+
 PartOutput build_screw(const params::FeedZoneSpec& spec, const CadOptions& options, const core::OperationLog& log) {
   const Dims d(spec);
   const auto& screw = spec.screw;
   const double limit = options.operation_limit_s;
-  const double r_root = params::screw_root_diameter(spec) / 2 * kMm;
-  const double r_tip = params::screw_tip_diameter(spec) / 2 * kMm;
-  const double pitch = screw.pitch * kMm, width = screw.flight_width * kMm, length = screw.length * kMm;
+  // Fusing two helical flights with the root hangs in OCC 7.6 when the screw is built in mm
+  // (the CAD unit), and finishes in about 10 s when it is built in metres, where OCC's
+  // absolute tolerances are 1000 x coarser relative to the part (the flights' surfaces are
+  // then within 0.01 mm of the exact helicoid, against a clearance of 0.3 mm); the fused
+  // screw is then brought to mm (to_mm below). One flight stays in mm: its meshes, and the
+  // runs cached by them, do not change.
+  const double unit = screw.flights == 1 ? kMm : 1.0;
+  const double r_root = params::screw_root_diameter(spec) / 2 * unit;
+  const double r_tip = params::screw_tip_diameter(spec) / 2 * unit;
+  const double pitch = screw.pitch * unit, width = screw.flight_width * unit, length = screw.length * unit;
   PartOutput output;
   GmshSession session;
   new_model("screw");
@@ -304,8 +333,8 @@ PartOutput build_screw(const params::FeedZoneSpec& spec, const CadOptions& optio
   // one that keeps a helical sweep exact (docs/geometry.md). It reaches 0.5 mm into the
   // root so that the fuse has overlap, and starts/ends 1 mm inside the core's ends so that
   // no faces coincide (coincident faces make OCC's fuse hang).
-  const double r_in = std::max(0.5 * r_root, r_root - 0.5);
-  const double z0 = kFlightEndGap * kMm, z1 = length - kFlightEndGap * kMm - width;
+  const double r_in = std::max(0.5 * r_root, r_root - 0.5 * unit / kMm);
+  const double z0 = kFlightEndGap * unit, z1 = length - kFlightEndGap * unit - width;
   const double turns = (z1 - z0) / pitch;
   const int points = std::max(8, static_cast<int>(std::ceil(turns * kHelixPointsPerTurn)));
   std::vector<int> helix;
@@ -318,19 +347,31 @@ PartOutput build_screw(const params::FeedZoneSpec& spec, const CadOptions& optio
   const int q3 = occ::addPoint(r_tip, 0, z0 + width), q4 = occ::addPoint(r_in, 0, z0 + width);
   const int profile = occ::addPlaneSurface(
       {occ::addCurveLoop({occ::addLine(q1, q2), occ::addLine(q2, q3), occ::addLine(q3, q4), occ::addLine(q4, q1)})});
-  // One flight: params::validate() rejects more (a second flight's fuse hangs in OCC 7.6).
   const int flight = guarded(log, limit, "sweep the flight along the helix", [&] {
     vectorpair out;
     occ::addPipe({{2, profile}}, path, out, "Frenet");
     return single_volume(out, "sweeping the flight");
   });
-  const int screw_volume = guarded(log, limit, "fuse flight and screw root", [&] {
-    // The root's seam line is turned away from the flight's start face (angle 0), so that
-    // the fuse never has to cut a face along a seam (measured: the fuse takes 0.66 s instead of 0.95 s).
+  // More flights are copies turned by 360°/n about the axis: each advances one pitch (the
+  // lead) per turn, so neighbours are pitch/n apart along the axis and none touches another.
+  vectorpair flights = {{3, flight}};
+  for (int k = 1; k < screw.flights; ++k) {
+    vectorpair copy;
+    occ::copy({{3, flight}}, copy);
+    occ::rotate(copy, 0, 0, 0, 0, 0, 1, 2 * pi * k / screw.flights);
+    flights.insert(flights.end(), copy.begin(), copy.end());
+  }
+  int screw_volume = guarded(log, limit, "fuse flights and screw root", [&] {
+    // The root's seam line is turned away from every flight's start face (at angles
+    // 360°·k/n): a quarter turn with one flight, half-way between start faces with more.
+    // Then the fuse never has to cut a face along a seam (measured with one flight: the
+    // fuse takes 0.66 s instead of 0.95 s).
     const int core = occ::addCylinder(0, 0, 0, 0, 0, length, r_root);
-    occ::rotate({{3, core}}, 0, 0, 0, 0, 0, 1, pi / 2 + 0.1);
-    return single_volume(fuse({{3, core}}, {{3, flight}}), "fusing the screw");
+    const double seam = screw.flights == 1 ? pi / 2 : pi / screw.flights;
+    occ::rotate({{3, core}}, 0, 0, 0, 0, 0, 1, seam + 0.1);
+    return single_volume(fuse({{3, core}}, flights), "fusing the screw");
   });
+  if (unit != kMm) screw_volume = guarded(log, limit, "scale the screw to mm", [&] { return to_mm(screw_volume); });
   occ::synchronize();
   keep_only_volumes({screw_volume});
   const double volume = occ_volume(screw_volume) * kMm3;

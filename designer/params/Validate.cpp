@@ -60,10 +60,10 @@ std::vector<core::Issue> validate(const FeedZoneSpec& spec) {
                 "must be > 0 and < 90 degrees (half-angle of the cone)");
   check.require(check("barrel.grooves.count") >= 0 && check("barrel.grooves.count") <= 64, "barrel.grooves.count",
                 "must be between 0 (smooth) and 64");
-  // Fusing a second flight with the root hangs in OCC 7.6 (tested with the seams turned
-  // away and with one fuse per flight); until a construction is found, one flight.
-  check.require(check("screw.flights") == 1, "screw.flights",
-                "must be 1: multi-flighted screws are not supported yet (the paper's screw is single-flighted)");
+  // Two flights fuse with the root in OCC 7.6 when built in metres (geometry/FeedZoneCad.cpp);
+  // three took 20-60 s or gave no solid, so not yet.
+  check.require(check("screw.flights") >= 1 && check("screw.flights") <= 2, "screw.flights",
+                "must be 1 or 2 (three or more flights do not fuse reliably in OpenCASCADE 7.6 yet)");
   check.require(check("mesh.max_size_mm") >= 0.5 && check("mesh.max_size_mm") <= 50, "mesh.max_size_mm",
                 "must be between 0.5 and 50 mm");
   check.require(check("mesh.points_per_circle") >= 36 && check("mesh.points_per_circle") <= 360,

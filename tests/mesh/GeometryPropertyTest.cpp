@@ -55,6 +55,7 @@ std::vector<Case> corner_cases() {
     s.barrel.grooves.width = 3e-3;
   });
   add("one_groove", [](auto& s) { s.barrel.grooves.count = 1; });
+  add("two_flights", [](auto& s) { s.screw.flights = 2; });
   // Grooves that run out at the outlet: the barrel ends exactly where they do.
   params::FeedZoneSpec to_outlet;
   to_outlet.barrel.length = params::groove_end(to_outlet.barrel);
@@ -135,7 +136,10 @@ TEST_P(FeedZoneMeshes, AreClosedCleanAndMatchTheCadAndTheClosedForm) {
     }
     if (m.name == "screw") {
       EXPECT_NEAR(*m.volume / geometry::screw_volume(spec), 1.0, mesh::kVolumeTolerance);
-      EXPECT_LE(m.bbox_max[0], params::screw_tip_diameter(spec) / 2 + 1e-9);
+      // Two flights are built in metres (geometry/FeedZoneCad.cpp), where the helical sweep's
+      // approximation tolerance is 0.01 mm at the part's scale; 3 % of the smallest clearance.
+      const double tip_tolerance = spec.screw.flights == 1 ? 1e-9 : 2e-5;
+      EXPECT_LE(m.bbox_max[0], params::screw_tip_diameter(spec) / 2 + tip_tolerance);
     }
   }
   EXPECT_EQ(names, (std::vector<std::string>{"bore_solid", "barrel_bore", "hopper_solid", "hopper_walls", "outlet",

@@ -125,7 +125,8 @@ INSTANTIATE_TEST_SUITE_P(
                       BadValue{"barrel.length_mm", 100, "= 100: must be > 122.53"},
                       BadValue{"hopper.opening_width_mm", 50, "= 50: must be < barrel.d_z_max_mm (50 mm)"},
                       BadValue{"mesh.points_per_circle", 20, "= 20: must be between 36 and 360"},
-                      BadValue{"screw.flights", 2, "= 2: must be 1: multi-flighted screws are not supported yet"},
+                      BadValue{"screw.flights", 0, "= 0: must be 1 or 2"},
+                      BadValue{"screw.flights", 3, "= 3: must be 1 or 2"},
                       BadValue{"barrel.grooves.width_mm", 35, "= 35: must be < 35 mm"}));
 
 TEST(Params, OneBadValueGivesOneMessage) {
