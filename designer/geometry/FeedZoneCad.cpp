@@ -304,9 +304,11 @@ int to_mm(int volume) {
   vectorpair all, imported;
   occ::getEntities(all);
   occ::remove(all, true);
+  struct RestoreScaling {  // also when the import throws: later imports must not be scaled
+    ~RestoreScaling() { gmsh::option::setNumber("Geometry.OCCScaling", 1); }
+  } restore;
   gmsh::option::setNumber("Geometry.OCCScaling", kMm);
   occ::importShapes(brep.string(), imported);
-  gmsh::option::setNumber("Geometry.OCCScaling", 1);
   std::filesystem::remove(brep);
   return single_volume(imported, "reading the screw back in mm");
 }

@@ -61,7 +61,7 @@ std::vector<core::Issue> validate(const FeedZoneSpec& spec) {
   check.require(check("barrel.grooves.count") >= 0 && check("barrel.grooves.count") <= 64, "barrel.grooves.count",
                 "must be between 0 (smooth) and 64");
   // Two flights fuse with the root in OCC 7.6 when built in metres (geometry/FeedZoneCad.cpp);
-  // three took 20-60 s or gave no solid, so not yet.
+  // three took 18-84 s or gave no solid, so not yet.
   check.require(check("screw.flights") >= 1 && check("screw.flights") <= 2, "screw.flights",
                 "must be 1 or 2 (three or more flights do not fuse reliably in OpenCASCADE 7.6 yet)");
   check.require(check("mesh.max_size_mm") >= 0.5 && check("mesh.max_size_mm") <= 50, "mesh.max_size_mm",
