@@ -184,7 +184,13 @@ RunResult run_case(const CaseWriter& writer, const fs::path& folder, const RunOp
   while (!done) {
     const pid_t waited = ::waitpid(pid, &wait_status, WNOHANG);
     const double elapsed = std::chrono::duration<double>(Clock::now() - start).count();
-    if (waited == pid) {
+    if (waited == pid && core::interrupted()) {
+      // The signal reached the engine too (scancel and Ctrl-C signal the whole job or
+      // group), so its exit code says nothing about the case: an interrupted run, not a failed one.
+      result.status = RunStatus::interrupted;
+      result.message = "interrupted: the engine was stopped by the same signal";
+      break;
+    } else if (waited == pid) {
       done = true;
     } else if (core::interrupted()) {
       stop_group(pid);
