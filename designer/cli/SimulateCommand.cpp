@@ -101,6 +101,14 @@ Runner add_simulate_command(CLI::App& app) {
       fmt::print("window      revolutions {:.2f} to {:.2f} (steady state from the data, MSER-5)\n", r.window_start_rev,
                  r.window_end_rev);
       fmt::print("particles   {:.0f} in the domain (mean over the window)\n", r.particles);
+      fmt::print(
+          "leaks       per revolution {:.1f} pressed out through a wall, {:.1f} into the screw ({:.1f} % of the "
+          "{:.0f} through the outlet)\n",
+          r.lost_particles_per_rev, r.screw_particles_per_rev,
+          r.outflow_particles_per_rev > 0
+              ? 100 * (r.lost_particles_per_rev + r.screw_particles_per_rev) / r.outflow_particles_per_rev
+              : 0.0,
+          r.outflow_particles_per_rev);
     } else {
       fmt::print("status      {}: {}\n", conveying::status_name(r.status), r.reason);
     }

@@ -122,10 +122,24 @@ Box mesh_box(const fs::path& geometry_dir) {
   return box;
 }
 
-// The series the template writes: time, cumulative outflow, particles. A partly written
-// last line (the engine is still writing) is ignored.
+// How far the hopper walls (their feed column) reach above the insertion face, m.
+double insertion_headroom(const fs::path& geometry_dir) {
+  const json report = json::parse(core::read_text_file(geometry_dir / "mesh_report.json", "mesh report"));
+  double walls_top = -INFINITY, face = INFINITY;
+  for (const auto& m : report.at("meshes")) {
+    const double top = m.at("bbox_mm").at("max")[1].get<double>() * 1e-3;
+    if (m.at("name") == "hopper_walls") walls_top = top;
+    if (m.at("name") == "insertion") face = top;
+  }
+  return walls_top - face;
+}
+
+// The series the template writes: time, cumulative outflow (mass and count), particles in
+// the domain, particles removed from inside the screw and particles lost through the walls
+// (both cumulative; runs from before these columns read as none). A partly written last
+// line (the engine is still writing) is ignored.
 struct Series {
-  std::vector<double> time, out, inside_n;
+  std::vector<double> time, out, out_n, inside_n, screw_n, lost_n;
 };
 
 Series read_series(const fs::path& path) {
@@ -135,11 +149,15 @@ Series read_series(const fs::path& path) {
   while (std::getline(in, line)) {
     if (line.empty() || !(std::isdigit(static_cast<unsigned char>(line[0])) || line[0] == '-')) continue;  // title
     std::istringstream row(line);
-    double t = 0, out = 0, out_n = 0, inside = 0, inside_n = 0;
+    double t = 0, out = 0, out_n = 0, inside = 0, inside_n = 0, screw_n = 0, lost_n = 0;
     if (!(row >> t >> out >> out_n >> inside >> inside_n)) break;
+    if (!(row >> screw_n >> lost_n)) screw_n = lost_n = 0;
     s.time.push_back(t);
     s.out.push_back(out);
+    s.out_n.push_back(out_n);
     s.inside_n.push_back(inside_n);
+    s.screw_n.push_back(screw_n);
+    s.lost_n.push_back(lost_n);
   }
   return s;
 }
@@ -219,7 +237,10 @@ Series decided_series(const fs::path& folder) {
   if (in >> samples && samples > 0 && samples < s.time.size()) {
     s.time.resize(samples);
     s.out.resize(samples);
+    s.out_n.resize(samples);
     s.inside_n.resize(samples);
+    s.screw_n.resize(samples);
+    s.lost_n.resize(samples);
   }
   return s;
 }
@@ -257,7 +278,8 @@ json settings_json(const Settings& s) {
           {"max_revolutions", s.max_revolutions},
           {"ci_target", s.ci_target},
           {"min_batches", s.min_batches},
-          {"jam_revolutions", s.jam_revolutions}};
+          {"jam_revolutions", s.jam_revolutions},
+          {"max_leak_share", s.max_leak_share}};
 }
 
 json metrics_json(const Result& r, const Request& q) {
@@ -281,6 +303,9 @@ json metrics_json(const Result& r, const Request& q) {
           {"batches", r.estimate.batches},
           {"drift_half_widths", r.estimate.drift},
           {"particles_in_domain", r.particles},
+          {"outflow_particles_per_rev", r.outflow_particles_per_rev},
+          {"screw_particles_per_rev", r.screw_particles_per_rev},
+          {"lost_particles_per_rev", r.lost_particles_per_rev},
           {"particle_steps", r.particle_steps},
           {"engine_wall_s", r.engine_wall_s},
           {"total_wall_s", r.total_wall_s}};
@@ -388,6 +413,7 @@ Settings settings_for(Fidelity fidelity) {
       s.ci_target = 0.5;
       s.min_batches = 3;
       s.jam_revolutions = 3;
+      s.max_leak_share = 0.1;
       break;
     case Fidelity::fast:
       // The realistic section: the whole filling zone, the cone and one diameter of
@@ -402,6 +428,7 @@ Settings settings_for(Fidelity fidelity) {
       s.max_revolutions = 16;
       s.ci_target = 0.03;
       s.jam_revolutions = 8;
+      s.max_leak_share = 0.02;
       break;
     case Fidelity::paper:
       // The published set-up: the design as it is, the calibrated stiffness, 32 turns at most.
@@ -413,6 +440,7 @@ Settings settings_for(Fidelity fidelity) {
       s.ci_target = 0.02;
       s.min_batches = 8;
       s.jam_revolutions = 12;
+      s.max_leak_share = 0.005;
       break;
   }
   return s;
@@ -463,6 +491,12 @@ dem::CaseWriter conveying_case(const Request& r, const fs::path& geometry_dir) {
   const Box box = mesh_box(geometry_dir);
   const double margin = 2 * r_max;
   const double extrude_length = 3.5 * r_max;  // the insertion volume reaches this far above the face
+  if (const double headroom = insertion_headroom(geometry_dir); extrude_length + r_max > headroom) {
+    throw core::DesignError(fmt::format(
+        "{}: the insertion volume ({:.1f} mm above the insertion face, for particles of up to {:.1f} mm radius) "
+        "reaches above the hopper walls ({:.1f} mm above the face); particles would spill over the rim",
+        r.material.name, extrude_length * 1e3, r_max * 1e3, headroom * 1e3));
+  }
   const double period = revolution_period(r.rpm);
   const double capacity = r.material.bulk_density_estimate * free_area(spec) * spec.screw.pitch / period;
   const int max_chunks = static_cast<int>(std::ceil(r.settings.max_revolutions * r.settings.samples_per_revolution));
@@ -494,6 +528,8 @@ dem::CaseWriter conveying_case(const Request& r, const fs::path& geometry_dir) {
   w.number("prefill_r_bore", spec.barrel.d / 2 - r_max, "m, pre-fill: inside the nominal bore");
   w.number("prefill_r_fill", spec.barrel.d_z_max / 2 - r_max, "m, pre-fill: inside the filling zone");
   w.number("prefill_r_root", params::screw_root_diameter(spec) / 2 + r_max, "m, pre-fill: outside the screw root");
+  w.number("screw_core_r", params::screw_root_diameter(spec) / 2 - r_max / 2,
+           "m, a particle centre this close to the axis is inside the screw");
   w.number("prefill_zlo", r_max, "m, pre-fill: off the back wall");
   w.number("prefill_z_fill", spec.barrel.filling_length, "m, pre-fill: end of the filling zone");
   w.number("prefill_zhi", spec.barrel.length - r_max, "m, pre-fill: before the outlet");
@@ -569,6 +605,25 @@ Result analyse(const fs::path& folder, const Request& q) {
   size_t count = 0;
   for (size_t i = e.start; i < s.inside_n.size(); ++i) sum += s.inside_n[i], ++count;
   r.particles = count ? sum / static_cast<double>(count) : 0;
+  // Over the window: particles that left through the outlet and particles pushed into the
+  // screw, per revolution (sample i ends at time[i]; the window starts after sample start-1).
+  const double window_revs = r.window_end_rev - r.window_start_rev;
+  if (window_revs > 0 && !s.out_n.empty()) {
+    const size_t last = std::min(s.out_n.size(), r.sample_rate.size()) - 1;
+    const auto before = [&](const std::vector<double>& v) { return e.start > 0 ? v[e.start - 1] : 0.0; };
+    r.outflow_particles_per_rev = (s.out_n[last] - before(s.out_n)) / window_revs;
+    r.screw_particles_per_rev = (s.screw_n[last] - before(s.screw_n)) / window_revs;
+    r.lost_particles_per_rev = std::max(0.0, s.lost_n[last] - before(s.lost_n)) / window_revs;
+  }
+  const double leaks = r.screw_particles_per_rev + r.lost_particles_per_rev;
+  if (leaks > q.settings.max_leak_share * r.outflow_particles_per_rev) {
+    r.status = Status::lost_atoms;
+    r.reason = fmt::format(
+        "per revolution {:.1f} particles left through the walls and {:.1f} were pushed into the screw: {:.1f} % of "
+        "the {:.0f} through the outlet (at most {:.0f} %)",
+        r.lost_particles_per_rev, r.screw_particles_per_rev, 100 * leaks / r.outflow_particles_per_rev,
+        r.outflow_particles_per_rev, 100 * q.settings.max_leak_share);
+  }
   return r;
 }
 

@@ -37,6 +37,10 @@ struct Settings {
   double ci_target = 0.03;      ///< stop once the 95 % half-width is below this fraction of m_rev
   int min_batches = 5;          ///< ... from at least this many one-revolution batches
   double jam_revolutions = 10;  ///< nothing out after this many revolutions: jammed
+  /// Particles leaving other than through the outlet (pressed through a wall, or through a
+  /// flight into the screw), as a share of those through it, above which the evaluation
+  /// is "lost atoms", not a number: softened contacts let the odd particle through.
+  double max_leak_share = 0.02;
 };
 
 [[nodiscard]] Settings settings_for(params::Fidelity fidelity);
@@ -80,11 +84,16 @@ struct Result {
   double simulated_time = 0;  ///< s
   double revolutions = 0;
   double window_start_rev = 0, window_end_rev = 0;
-  double particles = 0;       ///< mean number in the domain over the window
-  double particle_steps = 0;  ///< sum over the run of particles x steps
-  double engine_wall_s = 0;   ///< the LIGGGHTS run
-  double total_wall_s = 0;    ///< this evaluation, geometry and analysis included
-  bool reused = false;        ///< the run had finished before
+  double particles = 0;                  ///< mean number in the domain over the window
+  double outflow_particles_per_rev = 0;  ///< over the window
+  /// Over the window: particles pushed through a flight into the screw and removed there
+  /// (softened contacts let a flight pass over a particle wedged in a groove).
+  double screw_particles_per_rev = 0;
+  double lost_particles_per_rev = 0;  ///< over the window: particles pressed out through a wall
+  double particle_steps = 0;          ///< sum over the run of particles x steps
+  double engine_wall_s = 0;           ///< the LIGGGHTS run
+  double total_wall_s = 0;            ///< this evaluation, geometry and analysis included
+  bool reused = false;                ///< the run had finished before
   metrics::SteadyEstimate estimate;
   std::vector<double> sample_time, sample_out, sample_rate;  ///< series (s, kg, kg/rev per sample)
   std::vector<double> sample_particles;                      ///< particles in the domain per sample

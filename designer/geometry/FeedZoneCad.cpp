@@ -32,6 +32,10 @@ constexpr int kHelixPointsPerTurn = 24;
 /// Relative tolerance of the screw's OCC volume against its closed form: the helix is a
 /// spline and the flight's flanks are swept from it (seen up to 2e-3 on small screws).
 constexpr double kScrewVolumeTolerance = 5e-3;
+/// Height of the DEM hopper walls' vertical feed column above the funnel's top, mm: holds the
+/// insertion volume (3.5 largest particle radii above the insertion face; checked by the
+/// conveying case writer) of every shipped material, spheres and superquadrics.
+constexpr double kFeedColumnMm = 20;
 
 // Runs a CAD operation under the worker's watchdog and translates gmsh's failures.
 template <class Body>
@@ -267,6 +271,21 @@ PartOutput build_barrel_and_hopper(const params::FeedZoneSpec& spec, const CadOp
   const int insertion_face = occ::addPlaneSurface(
       {occ::addCurveLoop({occ::addLine(p1, p2), occ::addLine(p2, p3), occ::addLine(p3, p4), occ::addLine(p4, p1)})});
   occ::synchronize();
+  // DEM only: the walls go on straight up above the funnel's top (a feed column), so that the
+  // insertion volume over the insertion face, and the heap that builds up in it once the
+  // hopper is full, stay inside; without it particles spill over the rim and fall past the
+  // barrel. The column's faces are extruded from the rim's curves, so the mesh is conforming.
+  std::vector<int> feed_column;
+  for (int s : boundary_surfaces(cavity)) {
+    if (!is_flat(s, 1, y1)) continue;
+    vectorpair rim, extruded;
+    gmsh::model::getBoundary({{2, s}}, rim, false, false, false);
+    occ::extrude(rim, 0, kFeedColumnMm, 0, extruded);
+    for (const auto& [dim, tag] : extruded) {
+      if (dim == 2) feed_column.push_back(tag);
+    }
+  }
+  occ::synchronize();
   const double hopper_volume = occ_volume(hopper_solid) * kMm3;
   guarded(log, limit, "mesh hopper and helper surfaces", [&] {
     mesh_surfaces(d.max_size, spec.mesh.points_per_circle);
@@ -280,8 +299,13 @@ PartOutput build_barrel_and_hopper(const params::FeedZoneSpec& spec, const CadOp
   output.meshes.push_back({"hopper_solid", "hopper part, for the checks",
                            surface_triangles(boundary_surfaces(hopper_solid)), solid(spec, max_edge, hopper_volume),
                            false});
-  output.meshes.push_back({"hopper_walls", "inner walls of the hopper funnel (open top and bottom)",
-                           surface_triangles(surfaces_except(cavity_surfaces, cavity_ends)), surface(max_edge), true});
+  auto walls = surfaces_except(cavity_surfaces, cavity_ends);
+  walls.insert(walls.end(), feed_column.begin(), feed_column.end());
+  output.meshes.push_back({"hopper_walls",
+                           fmt::format("inner walls of the hopper funnel and a {} mm feed column above it (open "
+                                       "top and bottom)",
+                                       kFeedColumnMm),
+                           surface_triangles(walls), surface(max_edge), true});
   output.meshes.push_back({"outlet", "planar outlet disk at the end of the section: counts the mass flow",
                            surface_triangles({outlet}), surface(max_edge), true});
   output.meshes.push_back({"insertion", "planar insertion face in the hopper: particles enter here",

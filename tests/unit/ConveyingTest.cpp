@@ -13,6 +13,7 @@
 #include <random>
 
 #include "designer/conveying/Conveying.hpp"
+#include "designer/core/Error.hpp"
 #include "designer/dem/Case.hpp"
 #include "designer/params/FeedZoneSpec.hpp"
 
@@ -47,10 +48,12 @@ Request smoke_request() {
 
 // A geometry folder as export_feed_zone leaves it, with tiny stand-in meshes (the case
 // only copies them) and the bounding boxes the case reads.
-fs::path fake_geometry(const fs::path& dir) {
+// hopper_top: the top of the hopper walls (their feed column), mm.
+fs::path fake_geometry(const fs::path& dir, double hopper_top = 75) {
   write(dir / "mesh_report.json", R"({"meshes": [
     {"name": "barrel_bore", "bbox_mm": {"min": [-28, -28, 0], "max": [28, 40, 140]}},
-    {"name": "hopper_walls", "bbox_mm": {"min": [-20, 40, 10], "max": [20, 55, 70]}},
+    {"name": "hopper_walls", "bbox_mm": {"min": [-20, 40, 10], "max": [20, )" +
+                                      std::to_string(hopper_top) + R"(, 70]}},
     {"name": "screw", "bbox_mm": {"min": [-17.2, -17.2, 0], "max": [17.2, 17.2, 140]}},
     {"name": "insertion", "bbox_mm": {"min": [-18, 53.5, 12], "max": [18, 53.5, 68]}},
     {"name": "outlet", "bbox_mm": {"min": [-17.5, -17.5, 140], "max": [17.5, 17.5, 140]}}]})");
@@ -58,6 +61,18 @@ fs::path fake_geometry(const fs::path& dir) {
     write(dir / "meshes" / (std::string(m) + ".stl"), std::string("solid ") + m + "\nendsolid " + m + "\n");
   }
   return dir;
+}
+
+// Without headroom above the insertion face the inserted particles spill over the rim.
+TEST(Conveying, InsertionVolumeMustStayInsideTheHopperWalls) {
+  const fs::path dir = temp_dir("rim");
+  try {
+    (void)conveying_case(smoke_request(), fake_geometry(dir / "geometry", 55));
+    FAIL() << "no error for an insertion volume above the hopper walls";
+  } catch (const core::DesignError& e) {
+    EXPECT_NE(std::string(e.what()).find("spill over the rim"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("pe-hd-virgin"), std::string::npos) << e.what();
+  }
 }
 
 TEST(Conveying, CaseMatchesTheGoldenFiles) {
@@ -115,15 +130,20 @@ TEST(Conveying, FreeAreaIsTheAnnulusLessTheFlightsPlusGroovesAtTheOutlet) {
   EXPECT_NEAR(free_area(fast), annulus * 0.9 + 8 * 4e-3 * 3e-3, 1e-12);
 }
 
-// A throughput.txt of a run: cumulative outflow from a rate per revolution given per sample.
-fs::path series_folder(const std::string& name, const std::vector<double>& g_per_rev, const Request& r) {
+// A throughput.txt of a run: cumulative outflow from a rate per revolution given per sample;
+// per sample 100 particles out, 0.5 pushed into the screw and `lost` through the walls, the
+// last two in columns that runs from before them do not have (leak_columns false).
+fs::path series_folder(const std::string& name, const std::vector<double>& g_per_rev, const Request& r,
+                       bool leak_columns = true, double lost = 0.25) {
   const fs::path dir = temp_dir(name);
-  std::string text = "time_s out_kg out_particles inside_kg inside_particles\n";
+  std::string text = "time_s out_kg out_particles inside_kg inside_particles screw_particles lost_particles\n";
   const double dt = 60 / r.rpm / r.settings.samples_per_revolution;
   double out = 0;
   for (size_t i = 0; i < g_per_rev.size(); ++i) {
     out += g_per_rev[i] * 1e-3 / r.settings.samples_per_revolution;
-    text += std::to_string(dt * static_cast<double>(i + 1)) + " " + std::to_string(out) + " 0 0.1 4000\n";
+    const double n = static_cast<double>(i + 1);
+    text += std::to_string(dt * n) + " " + std::to_string(out) + " " + std::to_string(100 * n) + " 0.1 4000" +
+            (leak_columns ? " " + std::to_string(0.5 * n) + " " + std::to_string(lost * n) : "") + "\n";
   }
   write(dir / "throughput.txt", text + "0.9 0.00");  // a half-written last line is ignored
   return dir;
@@ -147,7 +167,23 @@ TEST(Conveying, AnalysisFindsTheSteadyRateAfterTheStartUp) {
   EXPECT_NEAR(a.revolutions, 14.0, 1e-9);
   EXPECT_NEAR(a.mass_flow, a.m_rev * r.rpm / 60, 1e-12);
   EXPECT_GE(a.estimate.batches, 3);
+  const int n = r.settings.samples_per_revolution;
+  EXPECT_NEAR(a.outflow_particles_per_rev, 100.0 * n, 1e-6);
+  EXPECT_NEAR(a.screw_particles_per_rev, 0.5 * n, 1e-6);
+  EXPECT_NEAR(a.lost_particles_per_rev, 0.25 * n, 1e-6);
+  const auto old_folder = series_folder("steady-old", x, r, false);  // five columns
+  const auto old = analyse(old_folder, r);
+  EXPECT_NEAR(old.m_rev, a.m_rev, 1e-15);
+  EXPECT_EQ(old.screw_particles_per_rev, 0.0);
+  EXPECT_EQ(old.lost_particles_per_rev, 0.0);
+  // 5 lost per 100 out: more leaks than the tolerance, no number.
+  const auto leaky_folder = series_folder("leaky", x, r, true, 5.0);
+  const auto leaky = analyse(leaky_folder, r);
+  EXPECT_EQ(leaky.status, Status::lost_atoms);
+  EXPECT_NE(leaky.reason.find("through the walls"), std::string::npos) << leaky.reason;
   fs::remove_all(folder);
+  fs::remove_all(old_folder);
+  fs::remove_all(leaky_folder);
 }
 
 TEST(Conveying, NoOutflowIsAJamAndARampIsNotSteady) {
