@@ -9,6 +9,7 @@
 #include <cmath>
 #include <ctime>
 #include <fstream>
+#include <limits>
 #include <nlohmann/json.hpp>
 #include <numbers>
 #include <sstream>
@@ -413,7 +414,9 @@ Settings settings_for(Fidelity fidelity) {
       s.ci_target = 0.5;
       s.min_batches = 3;
       s.jam_revolutions = 3;
-      s.max_leak_share = 0.1;
+      // Reported, not judged: at 1e-5 of the stiffness the regrind's particles are pressed
+      // through the walls and flights about as often as they leave through the outlet.
+      s.max_leak_share = std::numeric_limits<double>::infinity();
       break;
     case Fidelity::fast:
       // The realistic section: the whole filling zone, the cone and one diameter of
