@@ -608,8 +608,9 @@ Result analyse(const fs::path& folder, const Request& q) {
   size_t count = 0;
   for (size_t i = e.start; i < s.inside_n.size(); ++i) sum += s.inside_n[i], ++count;
   r.particles = count ? sum / static_cast<double>(count) : 0;
-  // Over the window: particles that left through the outlet and particles pushed into the
-  // screw, per revolution (sample i ends at time[i]; the window starts after sample start-1).
+  // Over the window, per revolution: particles out through the outlet, pushed into the screw
+  // and lost through the walls (sample i ends at time[i]; the window starts after sample
+  // start-1). The balance may dip below zero while counted particles wait for removal.
   const double window_revs = r.window_end_rev - r.window_start_rev;
   if (window_revs > 0 && !s.out_n.empty()) {
     const size_t last = std::min(s.out_n.size(), r.sample_rate.size()) - 1;

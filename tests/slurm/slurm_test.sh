@@ -61,8 +61,11 @@ done
 scancel "$(cat "$work"/cancelled/slurm/*.jobid | head -1)"
 wait "$pid"
 status=$?
+# The other evaluation runs to its end: a value, or a physics status (at smoke the regrind of
+# this seed is not always steady within 6 revolutions), never a failure of its own.
 grep -q ',failed,.*SLURM job [0-9]* ended without an exit record' "$work/cancelled/evaluations.csv" &&
-  grep -q ',ok,' "$work/cancelled/evaluations.csv" && [[ $status -eq 3 ]] &&
+  [[ $(grep -c ',failed,' "$work/cancelled/evaluations.csv") -eq 1 ]] &&
+  grep -Eq ',(ok|not_steady|jammed),' "$work/cancelled/evaluations.csv" && [[ $status -eq 3 ]] &&
   pass "a cancelled job is recorded as failed (exit 3), the other evaluation finishes" ||
   { fail "cancelled job (exit $status)"; cat "$work/cancel.txt"; cat "$work/cancelled/evaluations.csv"; }
 finish
