@@ -104,11 +104,7 @@ Runner add_simulate_command(CLI::App& app) {
       fmt::print(
           "leaks       per revolution {:.1f} pressed out through a wall, {:.1f} into the screw ({:.1f} % of the "
           "{:.0f} through the outlet)\n",
-          r.lost_particles_per_rev, r.screw_particles_per_rev,
-          r.outflow_particles_per_rev > 0
-              ? 100 * (r.lost_particles_per_rev + r.screw_particles_per_rev) / r.outflow_particles_per_rev
-              : 0.0,
-          r.outflow_particles_per_rev);
+          r.lost_particles_per_rev, r.screw_particles_per_rev, 100 * r.leak_share(), r.outflow_particles_per_rev);
     } else {
       fmt::print("status      {}: {}\n", conveying::status_name(r.status), r.reason);
     }

@@ -10,6 +10,7 @@
 #include <ctime>
 #include <fstream>
 #include <limits>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <numbers>
 #include <sstream>
@@ -104,16 +105,29 @@ struct Box {
   double hi[3] = {-INFINITY, -INFINITY, -INFINITY};
 };
 
-// Union of the bounding boxes (m) of the meshes particles can reach, from mesh_report.json.
-Box mesh_box(const fs::path& geometry_dir) {
+// Bounding box (m) of every mesh in mesh_report.json, by name.
+std::map<std::string, Box> mesh_boxes(const fs::path& geometry_dir) {
   const json report = json::parse(core::read_text_file(geometry_dir / "mesh_report.json", "mesh report"));
-  Box box;
+  std::map<std::string, Box> boxes;
   for (const auto& m : report.at("meshes")) {
-    const std::string name = m.at("name");
-    if (name != "barrel_bore" && name != "hopper_walls" && name != "screw" && name != "insertion") continue;
+    Box& box = boxes[m.at("name").get<std::string>()];
     for (int i = 0; i < 3; ++i) {
-      box.lo[i] = std::min(box.lo[i], m.at("bbox_mm").at("min")[i].get<double>() * 1e-3);
-      box.hi[i] = std::max(box.hi[i], m.at("bbox_mm").at("max")[i].get<double>() * 1e-3);
+      box.lo[i] = m.at("bbox_mm").at("min")[i].get<double>() * 1e-3;
+      box.hi[i] = m.at("bbox_mm").at("max")[i].get<double>() * 1e-3;
+    }
+  }
+  return boxes;
+}
+
+// Union of the bounding boxes of the meshes particles can reach.
+Box mesh_box(const std::map<std::string, Box>& boxes, const fs::path& geometry_dir) {
+  Box box;
+  for (const char* name : {"barrel_bore", "hopper_walls", "screw", "insertion"}) {
+    const auto it = boxes.find(name);
+    if (it == boxes.end()) continue;
+    for (int i = 0; i < 3; ++i) {
+      box.lo[i] = std::min(box.lo[i], it->second.lo[i]);
+      box.hi[i] = std::max(box.hi[i], it->second.hi[i]);
     }
   }
   if (!std::isfinite(box.lo[0])) {
@@ -124,15 +138,10 @@ Box mesh_box(const fs::path& geometry_dir) {
 }
 
 // How far the hopper walls (their feed column) reach above the insertion face, m.
-double insertion_headroom(const fs::path& geometry_dir) {
-  const json report = json::parse(core::read_text_file(geometry_dir / "mesh_report.json", "mesh report"));
-  double walls_top = -INFINITY, face = INFINITY;
-  for (const auto& m : report.at("meshes")) {
-    const double top = m.at("bbox_mm").at("max")[1].get<double>() * 1e-3;
-    if (m.at("name") == "hopper_walls") walls_top = top;
-    if (m.at("name") == "insertion") face = top;
-  }
-  return walls_top - face;
+double insertion_headroom(const std::map<std::string, Box>& boxes) {
+  const auto walls = boxes.find("hopper_walls"), face = boxes.find("insertion");
+  if (walls == boxes.end() || face == boxes.end()) return -INFINITY;
+  return walls->second.hi[1] - face->second.hi[1];
 }
 
 // The series the template writes: time, cumulative outflow (mass and count), particles in
@@ -491,10 +500,11 @@ dem::CaseWriter conveying_case(const Request& r, const fs::path& geometry_dir) {
   const bool sq = r.shape == materials::Shape::superquadric;
   const double r_max = dem::largest_radius(r.material, r.shape);
   const auto st = stepping(r);
-  const Box box = mesh_box(geometry_dir);
+  const auto boxes = mesh_boxes(geometry_dir);
+  const Box box = mesh_box(boxes, geometry_dir);
   const double margin = 2 * r_max;
   const double extrude_length = 3.5 * r_max;  // the insertion volume reaches this far above the face
-  if (const double headroom = insertion_headroom(geometry_dir); extrude_length + r_max > headroom) {
+  if (const double headroom = insertion_headroom(boxes); extrude_length + r_max > headroom) {
     throw core::DesignError(fmt::format(
         "{}: the insertion volume ({:.1f} mm above the insertion face, for particles of up to {:.1f} mm radius) "
         "reaches above the hopper walls ({:.1f} mm above the face); particles would spill over the rim",
@@ -619,14 +629,13 @@ Result analyse(const fs::path& folder, const Request& q) {
     r.screw_particles_per_rev = (s.screw_n[last] - before(s.screw_n)) / window_revs;
     r.lost_particles_per_rev = std::max(0.0, s.lost_n[last] - before(s.lost_n)) / window_revs;
   }
-  const double leaks = r.screw_particles_per_rev + r.lost_particles_per_rev;
-  if (leaks > q.settings.max_leak_share * r.outflow_particles_per_rev) {
+  if (r.leak_share() > q.settings.max_leak_share) {
     r.status = Status::lost_atoms;
     r.reason = fmt::format(
         "per revolution {:.1f} particles left through the walls and {:.1f} were pushed into the screw: {:.1f} % of "
         "the {:.0f} through the outlet (at most {:.0f} %)",
-        r.lost_particles_per_rev, r.screw_particles_per_rev, 100 * leaks / r.outflow_particles_per_rev,
-        r.outflow_particles_per_rev, 100 * q.settings.max_leak_share);
+        r.lost_particles_per_rev, r.screw_particles_per_rev, 100 * r.leak_share(), r.outflow_particles_per_rev,
+        100 * q.settings.max_leak_share);
   }
   return r;
 }

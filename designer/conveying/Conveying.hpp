@@ -90,10 +90,16 @@ struct Result {
   /// (softened contacts let a flight pass over a particle wedged in a groove).
   double screw_particles_per_rev = 0;
   double lost_particles_per_rev = 0;  ///< over the window: particles pressed out through a wall
-  double particle_steps = 0;          ///< sum over the run of particles x steps
-  double engine_wall_s = 0;           ///< the LIGGGHTS run
-  double total_wall_s = 0;            ///< this evaluation, geometry and analysis included
-  bool reused = false;                ///< the run had finished before
+  /// Particles lost through walls or into the screw per particle through the outlet.
+  [[nodiscard]] double leak_share() const {
+    return outflow_particles_per_rev > 0
+               ? (lost_particles_per_rev + screw_particles_per_rev) / outflow_particles_per_rev
+               : 0.0;
+  }
+  double particle_steps = 0;  ///< sum over the run of particles x steps
+  double engine_wall_s = 0;   ///< the LIGGGHTS run
+  double total_wall_s = 0;    ///< this evaluation, geometry and analysis included
+  bool reused = false;        ///< the run had finished before
   metrics::SteadyEstimate estimate;
   std::vector<double> sample_time, sample_out, sample_rate;  ///< series (s, kg, kg/rev per sample)
   std::vector<double> sample_particles;                      ///< particles in the domain per sample
