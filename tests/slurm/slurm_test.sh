@@ -41,14 +41,22 @@ queued=$(squeue -h -o '%i' | sort | tr '\n' ' ')
 "$designer" "${args[@]}" --out "$out" > "$work/second.txt" 2>&1
 status=$?
 ids_after=$(cat "$out"/slurm/*.jobid 2>/dev/null | sort | tr '\n' ' ')
+# Smoke checks mechanics, not physics: since the leak fix and the lid this seed's smoke regrind is
+# not always steady within 6 revolutions, so an evaluation has ended well with a value (ok) or a
+# physics status (not_steady, jammed); the sweep's exit code says which (0 all values, 3 not).
 ok_rows=$(grep -c ',ok,' "$out/evaluations.csv" 2>/dev/null)
-[[ $status -eq 0 && $ok_rows -eq 2 ]] && pass "the sweep run again collects both results (evaluations.csv: 2 ok)" ||
-  { fail "collect (exit $status, $ok_rows ok)"; cat "$work/second.txt"; tail -5 "$out"/logs/*.log; }
+ended_rows=$(grep -Ec ',(ok|not_steady|jammed),' "$out/evaluations.csv" 2>/dev/null)
+expected_status=$([[ $ok_rows -eq 2 ]] && echo 0 || echo 3)
+[[ $status -eq $expected_status && $ended_rows -eq 2 ]] &&
+  pass "the sweep run again collects both results (evaluations.csv: $ok_rows ok, $ended_rows ended; exit $status)" ||
+  { fail "collect (exit $status, $ok_rows ok, $ended_rows ended)"; cat "$work/second.txt"; tail -n 5 "$out"/logs/*.log; }
 [[ $ids_after == "$ids_before" ]] && pass "the restarted sweep adopted the running jobs instead of submitting again" ||
   fail "jobs submitted again: before '$ids_before', after '$ids_after'"
 grep -q "m_rev .* g/rev" "$out"/logs/*.log && [[ -s $(ls "$out"/runs/*/metrics.json | head -1) ]] &&
   pass "each job ran designer simulate on the node and wrote its run folder" || fail "job logs / run folders"
-"$designer" status "$out" > "$work/status.txt" 2>&1 && grep -q "2 finished with a value" "$work/status.txt" &&
+"$designer" status "$out" > "$work/status.txt" 2>&1 &&
+  grep -q "$ok_rows finished with a value, $((2 - ok_rows)) without, 0 running, 0 waiting" "$work/status.txt" &&
+  [[ $(grep -Ec 'pe-hd-(virgin|regrind) +(ok|not_steady|jammed) ' "$work/status.txt") -eq 2 ]] &&
   pass "designer status reads the collected results" || { fail "status"; cat "$work/status.txt"; }
 
 # A cancelled job is a failed evaluation with the scheduler's word for it; the sweep goes on.
