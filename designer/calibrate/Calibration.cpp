@@ -90,17 +90,18 @@ dem::CaseWriter common_case(const std::string& template_name, const Material& m,
   const auto& s = c.settings;
   const bool sq = c.shape == Shape::superquadric;
   const double r_max = dem::largest_radius(m, c.shape);
-  const double dt = s.dt_fraction * materials::contact_time(m, s.mass_scale);
+  const double dt = s.dt_fraction * materials::contact_time(m, c.shape, s.mass_scale);
   const double fill_radius = v.cup_radius - r_max - 0.5e-3;
   const double fill_bottom = r_max + 0.5e-3;
-  double fill_height = v.charge / m.solid.density / kPackFraction / (std::numbers::pi * fill_radius * fill_radius);
+  double fill_height = v.charge / materials::particle_density(m, c.shape) / kPackFraction /
+                       (std::numbers::pi * fill_radius * fill_radius);
   // Superquadrics get a quarter more room: in the spheres' region insert/pack placed only
   // 98 % of a superquadric charge.
   if (sq) fill_height *= 1.25;
   const double fill_top = fill_bottom + fill_height;
   // Fall from the top of the charge at the pouring speed, then time to come to rest.
   settle_time = fill_top / kPourSpeed + 0.2;
-  const double drag = materials::mean_particle_mass(m) * s.mass_scale * kGravity / kPourSpeed;
+  const double drag = materials::mean_particle_mass(m, c.shape) * s.mass_scale * kGravity / kPourSpeed;
   const int settle_steps = kChunk * static_cast<int>(std::ceil(settle_time / dt / kChunk));
 
   dem::CaseWriter w(template_name);

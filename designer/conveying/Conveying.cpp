@@ -68,7 +68,7 @@ struct Stepping {
 
 Stepping stepping(const Request& r) {
   const auto& s = r.settings;
-  const double dt_max = s.dt_fraction * materials::contact_time(r.material, 1.0 / s.stiffness_scale);
+  const double dt_max = s.dt_fraction * materials::contact_time(r.material, r.shape, 1.0 / s.stiffness_scale);
   const double sample_time = revolution_period(r.rpm) / s.samples_per_revolution;
   Stepping out;
   // Even, so that the four pre-fill rounds of half a sample each end on a sample boundary
@@ -419,7 +419,10 @@ Settings settings_for(Fidelity fidelity) {
       s.stiffness_scale = 1e-5;
       s.dt_fraction = 0.15;
       s.min_revolutions = 4;
-      s.max_revolutions = 6;
+      // Room for a slow start-up: the regrind's transient can take 3-4 of these turns, and
+      // a run that stops steady-looking earlier stops there (2026-12-17: 6 left the lighter
+      // regrind spheres "too short" in the tests' 38 mm feed zone).
+      s.max_revolutions = 8;
       s.ci_target = 0.5;
       s.min_batches = 3;
       s.jam_revolutions = 3;
@@ -563,7 +566,7 @@ dem::CaseWriter conveying_case(const Request& r, const fs::path& geometry_dir) {
     w.number(fmt::format("seed_prefill{}", round), prefill_seed(r.seed, round),
              fmt::format("pre-fill placement seed, round {} (prime > 10000)", round));
   }
-  w.number("drag_gamma", materials::mean_particle_mass(r.material) / kSettleTau,
+  w.number("drag_gamma", materials::mean_particle_mass(r.material, r.shape) / kSettleTau,
            fmt::format("kg/s, settling drag: mean particle mass / {} s", format_number(kSettleTau)));
   w.number("settle_steps", st.chunk_steps / 2, "steps of settling per pre-fill round: half a sample");
   w.number("chunk_steps", st.chunk_steps,

@@ -163,23 +163,29 @@ double superquadric_volume(const ParticleShape& shape, double scale) {
   return 2.0 * abc * e1 * e2 * std::beta(e1 / 2.0 + 1.0, e1) * std::beta(e2 / 2.0, e2 / 2.0);
 }
 
-double smallest_particle_mass(const Material& m) {
-  const double scale = *std::min_element(m.shape.size_scales.begin(), m.shape.size_scales.end());
-  return m.solid.density * superquadric_volume(m.shape, scale);
+double particle_density(const Material& m, Shape shape) {
+  return shape == Shape::sphere ? m.shape.sphere_density : m.solid.density;
 }
 
-double mean_particle_mass(const Material& m) {
+// The sphere has the superquadric's volume, so both shapes share the volumes below.
+double smallest_particle_mass(const Material& m, Shape shape) {
+  const double scale = *std::min_element(m.shape.size_scales.begin(), m.shape.size_scales.end());
+  return particle_density(m, shape) * superquadric_volume(m.shape, scale);
+}
+
+double mean_particle_mass(const Material& m, Shape shape) {
   // Mass fraction w_i of classes with particle mass m_i: number fraction ∝ w_i / m_i.
   double count = 0;
   for (size_t i = 0; i < m.shape.size_scales.size(); ++i) {
-    count += m.shape.mass_fractions[i] / (m.solid.density * superquadric_volume(m.shape, m.shape.size_scales[i]));
+    count +=
+        m.shape.mass_fractions[i] / (particle_density(m, shape) * superquadric_volume(m.shape, m.shape.size_scales[i]));
   }
   return 1.0 / count;
 }
 
-double contact_time(const Material& m, double mass_scale) {
+double contact_time(const Material& m, Shape shape, double mass_scale) {
   const double k = std::max(m.particle.k_max(), m.wall.k_max());
-  const double reduced_mass = 0.5 * smallest_particle_mass(m) * mass_scale;
+  const double reduced_mass = 0.5 * smallest_particle_mass(m, shape) * mass_scale;
   return std::numbers::pi * std::sqrt(reduced_mass / k);
 }
 
@@ -236,6 +242,12 @@ Material load_material(const fs::path& path) {
                fmt::format("= {}: must be the superquadric's volume-equivalent diameter {} mm (within 0.5 %)",
                            core::format_number(m.shape.sphere_diameter / kMm), core::format_number(d / kMm)));
     }
+  }
+  m.shape.sphere_density = r.number("shape.sphere_density_kg_m3", 100, 20000);
+  if (m.solid.density > 0 && m.shape.sphere_density > m.solid.density) {
+    r.report("shape.sphere_density_kg_m3",
+             fmt::format("= {}: must be in (100, {}] (a sphere may stand for looser packing, not denser solid)",
+                         core::format_number(m.shape.sphere_density), core::format_number(m.solid.density)));
   }
 
   m.particle.restitution = r.number("contact.particle.restitution", 0, 1);
@@ -347,10 +359,10 @@ std::string dump_material(const Material& m) {
                      n(m.solid.density), n(m.solid.youngs_modulus / 1e6), n(m.solid.poissons_ratio));
   out += fmt::format(
       "[shape]\nsemi_axes_mm = [{}, {}, {}]\nblockiness = [{}, {}]\nsize_scales = {}\nsize_mass_fractions = {}\n"
-      "sphere_diameter_mm = {}\n\n",
+      "sphere_diameter_mm = {}\nsphere_density_kg_m3 = {}\n\n",
       n(m.shape.semi_axes[0] / kMm), n(m.shape.semi_axes[1] / kMm), n(m.shape.semi_axes[2] / kMm),
       n(m.shape.blockiness[0]), n(m.shape.blockiness[1]), list(m.shape.size_scales, 1.0),
-      list(m.shape.mass_fractions, 1.0), n(m.shape.sphere_diameter / kMm));
+      list(m.shape.mass_fractions, 1.0), n(m.shape.sphere_diameter / kMm), n(m.shape.sphere_density));
   out += fmt::format(
       "[contact.particle]\nrestitution = {}\nfriction = {}\nk11_n_per_m = {}\nratio = {}\nf12_n = {}\n\n",
       n(m.particle.restitution), n(m.particle.friction), n(m.particle.k11), n(m.particle.ratio), n(m.particle.f12));
@@ -360,12 +372,13 @@ std::string dump_material(const Material& m) {
       n(m.p12.travel / kMm), n(m.p12.force), n(m.p3.travel / kMm), n(m.p3.force), n(m.p12_new.travel / kMm),
       n(m.p12_new.force), n(m.bulk_density_estimate / 1e3));
   out += "[provenance]\n";
-  for (const char* key :
-       {"solid.density_kg_m3", "solid.youngs_modulus_mpa", "solid.poissons_ratio", "shape.semi_axes_mm",
-        "shape.blockiness", "shape.size_scales", "shape.size_mass_fractions", "shape.sphere_diameter_mm",
-        "contact.particle.restitution", "contact.particle.friction", "contact.particle.k11_n_per_m",
-        "contact.particle.ratio", "contact.particle.f12_n", "contact.wall.restitution", "contact.wall.friction",
-        "target.p12_mm_n", "target.p3_mm_n", "target.p12_new_mm_n", "target.bulk_density_g_cm3"}) {
+  for (const char* key : {"solid.density_kg_m3",          "solid.youngs_modulus_mpa",  "solid.poissons_ratio",
+                          "shape.semi_axes_mm",           "shape.blockiness",          "shape.size_scales",
+                          "shape.size_mass_fractions",    "shape.sphere_diameter_mm",  "shape.sphere_density_kg_m3",
+                          "contact.particle.restitution", "contact.particle.friction", "contact.particle.k11_n_per_m",
+                          "contact.particle.ratio",       "contact.particle.f12_n",    "contact.wall.restitution",
+                          "contact.wall.friction",        "target.p12_mm_n",           "target.p3_mm_n",
+                          "target.p12_new_mm_n",          "target.bulk_density_g_cm3"}) {
     std::string value = prov(key);
     std::string escaped;
     for (char c : value) escaped += (c == '"' || c == '\\') ? std::string("\\") + c : std::string(1, c);

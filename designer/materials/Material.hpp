@@ -31,6 +31,10 @@ struct ParticleShape {
   std::vector<double> size_scales;     ///< size classes as factors on the shape
   std::vector<double> mass_fractions;  ///< one per size class, sum 1
   double sphere_diameter = 0;          ///< m, volume-equivalent sphere at scale 1
+  /// kg/m³ of the sphere variant's particles: the solid's, or lower so that the spheres,
+  /// which pack alike whatever the shape they stand for, have the material's loose bulk
+  /// density (regrind platelets pack looser; docs/materials.md "Sphere density").
+  double sphere_density = 0;
 };
 
 /// One pair's two-stage hysteresis law (docs/physics.md §4): k21 = ratio·k11/e², k22 = k11/e².
@@ -90,12 +94,14 @@ struct Material {
 // Derived values (the one place each is computed).
 /// m³, volume of the superquadric at `scale`.
 [[nodiscard]] double superquadric_volume(const ParticleShape& shape, double scale);
+/// kg/m³ of the particles of this shape: the sphere density for spheres, else the solid's.
+[[nodiscard]] double particle_density(const Material& material, Shape shape);
 /// kg, mass of the smallest particle of the size distribution (sets the time step).
-[[nodiscard]] double smallest_particle_mass(const Material& material);
+[[nodiscard]] double smallest_particle_mass(const Material& material, Shape shape);
 /// kg, mean particle mass over the size distribution (mass fractions → number fractions).
-[[nodiscard]] double mean_particle_mass(const Material& material);
+[[nodiscard]] double mean_particle_mass(const Material& material, Shape shape);
 /// s, the contact time π·sqrt(m*/k) of two particles of mass m (m* = m/2) on the stiffest
 /// spring of either law (wall contacts use m* = m).
-[[nodiscard]] double contact_time(const Material& material, double mass_scale = 1.0);
+[[nodiscard]] double contact_time(const Material& material, Shape shape, double mass_scale = 1.0);
 
 }  // namespace designer::materials

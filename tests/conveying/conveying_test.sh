@@ -45,9 +45,9 @@ PY
 # Atomic results: no staging folders or temporary files are left behind.
 leftovers=$(find "$out" -name '*.partial-*' -o -name '*.tmp*' | head -3)
 [[ -z "$leftovers" ]] && pass "nothing half-written is left" || fail "left behind: $leftovers"
-# The stop rule ended the run before the preset's maximum (6 revolutions) or at it.
+# The stop rule ended the run before the preset's maximum (8 revolutions) or at it.
 revs=$(field revolutions)
-awk -v r="$revs" 'BEGIN { exit !(r >= 4 && r <= 6.001) }' && pass "ran $revs revolutions (stop rule between 4 and 6)" ||
+awk -v r="$revs" 'BEGIN { exit !(r >= 4 && r <= 8.001) }' && pass "ran $revs revolutions (stop rule between 4 and 8)" ||
   fail "revolutions $revs"
 
 # --- the same command again re-uses the finished run --------------------------------------

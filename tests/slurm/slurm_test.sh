@@ -42,7 +42,7 @@ queued=$(squeue -h -o '%i' | sort | tr '\n' ' ')
 status=$?
 ids_after=$(cat "$out"/slurm/*.jobid 2>/dev/null | sort | tr '\n' ' ')
 # Smoke checks mechanics, not physics: since the leak fix and the lid this seed's smoke regrind is
-# not always steady within 6 revolutions, so an evaluation has ended well with a value (ok) or a
+# not always steady within 6 (now 8) revolutions, so an evaluation has ended well with a value (ok) or a
 # physics status (not_steady, jammed); the sweep's exit code says which (0 all values, 3 not).
 ok_rows=$(grep -c ',ok,' "$out/evaluations.csv" 2>/dev/null)
 ended_rows=$(grep -Ec ',(ok|not_steady|jammed),' "$out/evaluations.csv" 2>/dev/null)
@@ -70,7 +70,7 @@ scancel "$(cat "$work"/cancelled/slurm/*.jobid | head -1)"
 wait "$pid"
 status=$?
 # The other evaluation runs to its end: a value, or a physics status (at smoke the regrind of
-# this seed is not always steady within 6 revolutions), never a failure of its own.
+# this seed is not always steady within 6 (now 8) revolutions), never a failure of its own.
 grep -q ',failed,.*SLURM job [0-9]* ended without an exit record' "$work/cancelled/evaluations.csv" &&
   [[ $(grep -c ',failed,' "$work/cancelled/evaluations.csv") -eq 1 ]] &&
   grep -Eq ',(ok|not_steady|jammed),' "$work/cancelled/evaluations.csv" && [[ $status -eq 3 ]] &&

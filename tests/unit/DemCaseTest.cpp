@@ -64,6 +64,13 @@ TEST(DemCase, MaterialBlockGivesBothTypePairsAndTheSizeDistribution) {
   EXPECT_NE(sphere.find("pts1 0.25 pts2 0.5 pts3 0.25"), std::string::npos);
   const std::string sq = material_block(m, {materials::Shape::superquadric, 1, 1});
   EXPECT_NE(sq.find("shape constant 0.00215 0.00185 0.00115 blockiness constant 3 2"), std::string::npos) << sq;
+  // Regrind: the spheres carry the bulk-density-matched density, the superquadrics the solid's.
+  auto regrind = m;
+  regrind.shape.sphere_density = 795;
+  EXPECT_NE(material_block(regrind, {materials::Shape::sphere, 100, 1}).find("density constant 79500 "),
+            std::string::npos);
+  EXPECT_NE(material_block(regrind, {materials::Shape::superquadric, 1, 1}).find("density constant 945 "),
+            std::string::npos);
   // Replicates get different seeds; all seeds are primes > 10000.
   EXPECT_NE(material_block(m, {materials::Shape::sphere, 1, 1}), material_block(m, {materials::Shape::sphere, 1, 2}));
   for (int k : {0, 1, 7, 170}) {

@@ -86,10 +86,22 @@ TEST(Materials, ContactLawDerivesUnloadingStiffnessesAndContactTime) {
   EXPECT_DOUBLE_EQ(law.k_max(), law.k21());  // the stiffest spring, for ratio > 1
   EXPECT_GT(m.wall.k21(), law.k21());        // walls: lower restitution, stiffer unloading
   // π·sqrt(m*/k): 100 times the mass gives 10 times the contact time.
-  EXPECT_NEAR(contact_time(m, 100.0), 10 * contact_time(m, 1.0), 1e-12);
-  const double m_small = smallest_particle_mass(m);
-  EXPECT_NEAR(contact_time(m), std::numbers::pi * std::sqrt(0.5 * m_small / m.wall.k_max()), 1e-15);
-  EXPECT_GT(mean_particle_mass(m), m_small);
+  EXPECT_NEAR(contact_time(m, Shape::sphere, 100.0), 10 * contact_time(m, Shape::sphere, 1.0), 1e-12);
+  const double m_small = smallest_particle_mass(m, Shape::sphere);
+  EXPECT_NEAR(contact_time(m, Shape::sphere), std::numbers::pi * std::sqrt(0.5 * m_small / m.wall.k_max()), 1e-15);
+  EXPECT_GT(mean_particle_mass(m, Shape::sphere), m_small);
+}
+
+TEST(Materials, RegrindSpheresAreLighterThanTheirSolidSoThatTheyPackToTheBulkDensity) {
+  const auto virgin = find_material(library(), "pe-hd-virgin");
+  const auto regrind = find_material(library(), "pe-hd-regrind");
+  EXPECT_DOUBLE_EQ(particle_density(virgin, Shape::sphere), virgin.solid.density);
+  EXPECT_DOUBLE_EQ(particle_density(regrind, Shape::superquadric), regrind.solid.density);
+  EXPECT_LT(particle_density(regrind, Shape::sphere), regrind.solid.density);
+  // Same volumes, so the masses (and the time step's reduced mass) follow the density.
+  EXPECT_NEAR(mean_particle_mass(regrind, Shape::sphere) / mean_particle_mass(regrind, Shape::superquadric),
+              regrind.shape.sphere_density / regrind.solid.density, 1e-12);
+  EXPECT_LT(contact_time(regrind, Shape::sphere), contact_time(regrind, Shape::superquadric));
 }
 
 TEST(Materials, DumpedFileReadsBackToTheSameMaterial) {
@@ -108,7 +120,7 @@ TEST(Materials, DumpedFileReadsBackToTheSameMaterial) {
 
 TEST(Materials, BadValuesAreRefusedWithKeyLineAndRange) {
   EXPECT_NE(problems(edited("pe-hd-virgin", "restitution = 0.87", "restitution = 1.5"))
-                .find("pe-hd-virgin.toml:37: contact.particle.restitution = 1.5: must be in (0, 1]"),
+                .find("pe-hd-virgin.toml:41: contact.particle.restitution = 1.5: must be in (0, 1]"),
             std::string::npos)
       << problems(edited("pe-hd-virgin", "restitution = 0.87", "restitution = 1.5"));
   EXPECT_NE(problems(edited("pe-hd-virgin", "f12_n = ", "f12_n = -")).find("contact.particle.f12_n = -"),
@@ -118,6 +130,9 @@ TEST(Materials, BadValuesAreRefusedWithKeyLineAndRange) {
       std::string::npos);
   EXPECT_NE(problems(edited("pe-hd-virgin", "sphere_diameter_mm = 3.5370", "sphere_diameter_mm = 3.0"))
                 .find("volume-equivalent diameter"),
+            std::string::npos);
+  EXPECT_NE(problems(edited("pe-hd-regrind", "sphere_density_kg_m3 = 795.0", "sphere_density_kg_m3 = 1000"))
+                .find("shape.sphere_density_kg_m3 = 1000: must be in (100, 945]"),
             std::string::npos);
   EXPECT_NE(problems(edited("pe-hd-virgin", "friction = 0.498", "friction = 0.498\nfriciton = 0.4"))
                 .find("contact.particle.friciton: unknown key"),
