@@ -243,12 +243,8 @@ Material load_material(const fs::path& path) {
                            core::format_number(m.shape.sphere_diameter / kMm), core::format_number(d / kMm)));
     }
   }
-  m.shape.sphere_density = r.number("shape.sphere_density_kg_m3", 100, 20000);
-  if (m.solid.density > 0 && m.shape.sphere_density > m.solid.density) {
-    r.report("shape.sphere_density_kg_m3",
-             fmt::format("= {}: must be in (100, {}] (a sphere may stand for looser packing, not denser solid)",
-                         core::format_number(m.shape.sphere_density), core::format_number(m.solid.density)));
-  }
+  // At most the solid's: a lighter sphere stands for looser packing, a heavier one for nothing.
+  m.shape.sphere_density = r.number("shape.sphere_density_kg_m3", 100, m.solid.density > 100 ? m.solid.density : 20000);
 
   m.particle.restitution = r.number("contact.particle.restitution", 0, 1);
   m.particle.friction = r.number("contact.particle.friction", 0, 10, false);
