@@ -82,6 +82,9 @@ Runner add_sweep_command(CLI::App& app) {
     for (const auto& c : study::r_crossings(plan, rows)) {
       fmt::print("R = 1 for {} at {} = {:.2f} ± {:.2f} (95 %)\n", c.polymer, plan.axes[0].key, c.x, c.half_width);
     }
+    if (const auto within = study::one_within_intervals(rows); within.everywhere()) {
+      fmt::print("not resolved: R's 95 % interval contains 1 at all {} design points with a value\n", within.with_r);
+    }
     fmt::print("table: {}\n", (setup.out / "evaluations.csv").string());
     if (!*no_report) (void)study::write_sweep_report(plan, say_line);
     return without == 0 ? 0 : static_cast<int>(core::ExitCode::design_failed);

@@ -171,6 +171,19 @@ std::vector<Crossing> r_crossings(const Plan& p, const std::vector<Row>& rows) {
   return crossings;
 }
 
+OneWithinIntervals one_within_intervals(const std::vector<Row>& rows) {
+  // Both rows of a design point carry its R: count each point and polymer once.
+  std::map<std::pair<size_t, std::string>, bool> contains;
+  for (const auto& row : rows) {
+    if (!std::isfinite(row.r)) continue;
+    contains[{row.evaluation.point, row.evaluation.polymer}] = std::abs(row.r - 1) <= row.r_ci;
+  }
+  OneWithinIntervals out;
+  out.with_r = contains.size();
+  for (const auto& [key, yes] : contains) out.containing_one += yes ? 1 : 0;
+  return out;
+}
+
 std::optional<size_t> best_point(const std::vector<Row>& rows) {
   std::optional<size_t> best;
   double best_distance = INFINITY, best_virgin = -INFINITY;

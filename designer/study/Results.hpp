@@ -59,6 +59,15 @@ struct Crossing {
 };
 [[nodiscard]] std::vector<Crossing> r_crossings(const Plan& plan, const std::vector<Row>& rows);
 
+/// Design points (per polymer) that have R, and how many of them have 1 inside R's 95 %
+/// interval. When every one does, the sweep cannot tell where, or whether, R crosses 1: the
+/// interpolated crossings then come from the noise, and the report says so.
+struct OneWithinIntervals {
+  size_t with_r = 0, containing_one = 0;
+  [[nodiscard]] bool everywhere() const { return with_r >= 2 && containing_one == with_r; }
+};
+[[nodiscard]] OneWithinIntervals one_within_intervals(const std::vector<Row>& rows);
+
 /// The design point whose R is closest to 1 (ties: higher virgin m_rev), if any has R.
 [[nodiscard]] std::optional<size_t> best_point(const std::vector<Row>& rows);
 

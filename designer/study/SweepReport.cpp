@@ -231,6 +231,12 @@ ReportFiles write_sweep_report(const Plan& p, const Say& say, bool want_pdf) {
   } else if (!p.axes.empty()) {
     html += "R does not cross 1 within the swept range. ";
   }
+  if (const auto within = one_within_intervals(rows); within.everywhere()) {
+    html += fmt::format(
+        "<b>Not resolved:</b> R's 95 % interval contains 1 at every evaluated design point ({} of {}), so this "
+        "sweep cannot say where, or whether, R crosses 1; replicates (more seeds) narrow the intervals.<br>",
+        within.containing_one, within.with_r);
+  }
   if (best) {
     const Row* regrind = nullptr;
     for (const auto& row : rows) {

@@ -100,6 +100,24 @@ TEST(SweepResults, NoCrossingWhenRStaysAboveOne) {
   EXPECT_EQ(study::best_point(study::table(plan)), std::optional<size_t>(2));
 }
 
+TEST(SweepResults, OneWithinEveryIntervalIsNotAResolvedCrossing) {
+  TempDir dir;
+  // R = 1.01, 0.99, 1.015, each about ± 0.03: the line crosses 1 twice, but within the noise.
+  const auto noisy = plan_with(dir.path, {10.1, 9.9, 10.15}, {0.2, 0.2, 0.2});
+  const auto rows = study::table(noisy);
+  EXPECT_EQ(study::r_crossings(noisy, rows).size(), 2u);
+  const auto within = study::one_within_intervals(rows);
+  EXPECT_EQ(within.with_r, 3u) << "each design point counts once, not once per material";
+  EXPECT_EQ(within.containing_one, 3u);
+  EXPECT_TRUE(within.everywhere());
+  // A clear crossing: R = 1.2, 1.05 and 0.9, each about ± 0.03; no interval contains 1.
+  TempDir clear;
+  const auto resolved = plan_with(clear.path, {12, 10.5, 9}, {0.2, 0.2, 0.2});
+  const auto sharp = study::one_within_intervals(study::table(resolved));
+  EXPECT_EQ(sharp.containing_one, 0u);
+  EXPECT_FALSE(sharp.everywhere());
+}
+
 TEST(SweepResults, PendingFailedAndNotSteadyRows) {
   TempDir dir;
   auto plan = plan_with(dir.path, {12, 10.5, 9}, {0.2, 0.2, 0.2});
