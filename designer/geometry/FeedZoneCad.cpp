@@ -111,6 +111,13 @@ mesh::MeshRequirements surface(double max_edge) {
   return {mesh::MeshKind::surface, max_edge, {}, {}};
 }
 
+// A DEM wall whose normals point to the particles, which are around `axis` (m).
+mesh::MeshRequirements wall(double max_edge, mesh::FacingAxis axis) {
+  auto requirements = surface(max_edge);
+  requirements.faces = axis;
+  return requirements;
+}
+
 // Dimensions in mm, derived once from the spec.
 struct Dims {
   explicit Dims(const params::FeedZoneSpec& spec)
@@ -215,7 +222,7 @@ PartOutput build_barrel_and_hopper(const params::FeedZoneSpec& spec, const CadOp
   output.meshes.push_back({"barrel_bore",
                            "bore surface the particles touch: back wall, filling zone, cone, grooves, "
                            "throat; open at the hopper and the outlet",
-                           bore_mesh.without_patches(openings), surface(max_edge), true});
+                           bore_mesh.without_patches(openings), wall(max_edge, {{0, 0, 0}, {0, 0, 1}}), true});
   output.volumes.push_back({"bore", bore_volume_occ, geometry::bore_volume(spec)});
 
   const int barrel = guarded(log, limit, "cut the bore from the barrel tube", [&] {
@@ -305,7 +312,7 @@ PartOutput build_barrel_and_hopper(const params::FeedZoneSpec& spec, const CadOp
                            fmt::format("inner walls of the hopper funnel and a {} mm feed column above it (open "
                                        "top and bottom)",
                                        kFeedColumnMm),
-                           surface_triangles(walls), surface(max_edge), true});
+                           surface_triangles(walls), wall(max_edge, {{0, 0, zc / kMm}, {0, 1, 0}}), true});
   output.meshes.push_back({"outlet", "planar outlet disk at the end of the section: counts the mass flow",
                            surface_triangles({outlet}), surface(max_edge), true});
   output.meshes.push_back({"insertion", "planar insertion face in the hopper: particles enter here",

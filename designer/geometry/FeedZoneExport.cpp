@@ -77,6 +77,7 @@ void finish_part(PartOutput part, const ExportOptions& options, const fs::path& 
     log.begin(fmt::format("check mesh {}", generated.name), options.operation_limit_s);
     if (generated.requirements.max_edge > 0) mesh::split_long_edges(generated.mesh, generated.requirements.max_edge);
     mesh::orient(generated.mesh, generated.requirements.kind);
+    if (generated.requirements.faces) mesh::face_towards(generated.mesh, *generated.requirements.faces);
     const auto report = mesh::check(generated.mesh, generated.name, generated.requirements);
     log.end();
     std::string file;

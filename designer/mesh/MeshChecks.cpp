@@ -142,6 +142,42 @@ bool orient(TriangleMesh& mesh, MeshKind kind) {
   return true;
 }
 
+FacingShares facing_shares(const TriangleMesh& mesh, const FacingAxis& axis) {
+  const auto sub = [](const Point& a, const Point& b) { return Point{a[0] - b[0], a[1] - b[1], a[2] - b[2]}; };
+  const auto dot = [](const Point& a, const Point& b) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; };
+  const double length = std::sqrt(dot(axis.direction, axis.direction));
+  const Point e{axis.direction[0] / length, axis.direction[1] / length, axis.direction[2] / length};
+  double towards = 0, away = 0, total = 0;
+  for (const auto& t : mesh.triangles) {
+    const auto &a = mesh.vertices[t[0]], &b = mesh.vertices[t[1]], &c = mesh.vertices[t[2]];
+    const Point u = sub(b, a), v = sub(c, a);
+    const Point n{u[1] * v[2] - u[2] * v[1], u[2] * v[0] - u[0] * v[2], u[0] * v[1] - u[1] * v[0]};
+    const double twice_area = std::sqrt(dot(n, n));
+    if (twice_area == 0) continue;
+    total += twice_area;
+    // From the centroid to the nearest point of the axis.
+    const Point centroid{(a[0] + b[0] + c[0]) / 3, (a[1] + b[1] + c[1]) / 3, (a[2] + b[2] + c[2]) / 3};
+    const Point w = sub(centroid, axis.origin);
+    const double along = dot(w, e);
+    const Point to_axis{e[0] * along - w[0], e[1] * along - w[1], e[2] * along - w[2]};
+    const double distance_to_axis = std::sqrt(dot(to_axis, to_axis));
+    if (distance_to_axis == 0) continue;
+    const double cosine = dot(n, to_axis) / (twice_area * distance_to_axis);
+    constexpr double kParallel = 0.0523;  // sin 3°
+    if (cosine > kParallel) towards += twice_area;
+    if (cosine < -kParallel) away += twice_area;
+  }
+  if (total == 0) return {};
+  return {towards / total, away / total};
+}
+
+bool face_towards(TriangleMesh& mesh, const FacingAxis& axis) {
+  const FacingShares shares = facing_shares(mesh, axis);
+  if (shares.away <= shares.towards) return false;
+  for (auto& t : mesh.triangles) std::swap(t[1], t[2]);
+  return true;
+}
+
 MeshReport check(const TriangleMesh& mesh, const std::string& name, const MeshRequirements& requirements) {
   MeshReport report;
   report.name = name;
@@ -197,6 +233,13 @@ MeshReport check(const TriangleMesh& mesh, const std::string& name, const MeshRe
       fmt::format("{} edges shared by more than two triangles", edges.non_manifold));
   add("consistent_orientation", edges.misoriented == 0,
       fmt::format("{} edges traversed twice in one direction", edges.misoriented));
+  if (requirements.faces) {
+    // A wall facing away from its particles would pull every touching particle through it.
+    const FacingShares shares = facing_shares(mesh, *requirements.faces);
+    add("faces_particles", shares.away < 0.01 && shares.towards > 0.5,
+        fmt::format("{:.1f} % of the area faces the particles' axis, {:.1f} % away from it (at most 1 %)",
+                    100 * shares.towards, 100 * shares.away));
+  }
   if (requirements.max_edge > 0) {
     add("element_size", report.max_edge <= requirements.max_edge * (1 + 1e-9),
         fmt::format("longest edge {:.3f} mm, bound {:.3f} mm", report.max_edge * 1e3, requirements.max_edge * 1e3));

@@ -27,12 +27,27 @@ inline constexpr double kVolumeTolerance = 0.005;
 /// (coarse simulation meshes; at the default N = 40 it is 0.5 %).
 [[nodiscard]] double volume_tolerance(int points_per_circle);
 
+/// A line that a DEM surface's normals point towards (the bore's and the hopper's axes): the
+/// engine's one-sided walls push a particle whose centre got behind a triangle back to the
+/// side its normal points to (docs/engine.md, patch 0005), so a wall must face its particles.
+struct FacingAxis {
+  Point origin;     ///< m, a point of the line
+  Point direction;  ///< the line's direction (any length)
+};
+
+/// Of a mesh's area, the shares whose normals point towards the axis and away from it (the
+/// rest is parallel to it within 3°, such as the end walls of a bore).
+struct FacingShares {
+  double towards = 0, away = 0;
+};
+
 struct MeshRequirements {
   MeshKind kind = MeshKind::surface;
   double max_edge = 0;                         ///< m; 0 = no limit
   std::optional<double> cad_volume;            ///< m³, from OCC mass properties (solids)
   std::optional<double> closed_form_volume;    ///< m³, derived independently (solids)
   double volume_tolerance = kVolumeTolerance;  ///< relative, for both volume checks
+  std::optional<FacingAxis> faces{};           ///< surfaces: normals point towards this axis
 };
 
 struct CheckResult {
@@ -62,6 +77,13 @@ struct MeshReport {
 /// to bound their volume, normals outward. Returns false if the mesh cannot be oriented
 /// (non-manifold), leaving it unchanged; check() then says why.
 bool orient(TriangleMesh& mesh, MeshKind kind);
+
+/// The area shares of `mesh` facing towards and away from `axis`.
+[[nodiscard]] FacingShares facing_shares(const TriangleMesh& mesh, const FacingAxis& axis);
+
+/// Flips every triangle of a consistently oriented mesh if more of its area faces away from
+/// `axis` than towards it. Returns true if it flipped.
+bool face_towards(TriangleMesh& mesh, const FacingAxis& axis);
 
 /// Runs every check for the kind and measures the statistics.
 [[nodiscard]] MeshReport check(const TriangleMesh& mesh, const std::string& name, const MeshRequirements& requirements);

@@ -145,6 +145,24 @@ TEST(EngineVsReference, SphereSphereImpactsRestituteE) {
   expect_restitution(2, "pair");
 }
 
+// Patch 0005: a sphere whose centre got behind a wall triangle is pushed back to the front
+// with one_sided, and out through the back without (as LIGGGHTS does).
+TEST(EngineVsReference, OneSidedWallPushesASpherePressedThroughItBack) {
+  for (const std::string one_sided : {"yes", "no"}) {
+    const auto rows = run_engine("one_sided.in", "-var one_sided " + one_sided + " -var source " DESIGNER_SOURCE_DIR,
+                                 "one-sided-" + one_sided);
+    ASSERT_GT(rows.size(), 10u) << one_sided;
+    const auto& last = rows.back();
+    if (one_sided == "yes") {
+      EXPECT_GT(last[1], 0.002) << "in front of the plate and out of contact";
+      EXPECT_GT(last[2], 0.0);
+    } else {
+      EXPECT_LT(last[1], -0.002) << "behind the plate and out of contact";
+      EXPECT_LT(last[2], 0.0);
+    }
+  }
+}
+
 // Superquadric platelets (regrind-like, 6 x 4 x 1.2 mm, blockiness 6/2), tilted so that the
 // normal force has a lever arm: columns step, vz1, vz2, fz1, translational and rotational energy.
 TEST(EngineVsReference, SuperquadricPairConservesMomentumAndNeverGainsEnergy) {

@@ -47,6 +47,27 @@ TEST(Mesh, OrientRepairsFlippedTrianglesAndTurnsOutward) {
   EXPECT_GT(signed_volume(m), 0);
 }
 
+TEST(Mesh, FaceTowardsTurnsAWallToItsAxisAndTheCheckSeesIt) {
+  // The outward cube around the vertical line through its centre: the four sides face away
+  // from it, top and bottom are parallel to it.
+  auto m = cube();
+  const FacingAxis axis{{0.5, 0.5, 0}, {0, 0, 2}};
+  const auto before = facing_shares(m, axis);
+  EXPECT_NEAR(before.away, 4.0 / 6, 1e-12);
+  EXPECT_NEAR(before.towards, 0.0, 1e-12);
+  MeshRequirements wall{MeshKind::surface, 0, {}, {}};
+  wall.faces = axis;
+  const auto* failed = find(check(m, "cube", wall), "faces_particles");
+  ASSERT_NE(failed, nullptr);
+  EXPECT_FALSE(failed->passed) << failed->detail;
+  EXPECT_TRUE(face_towards(m, axis));
+  EXPECT_NEAR(facing_shares(m, axis).towards, 4.0 / 6, 1e-12);
+  EXPECT_FALSE(face_towards(m, axis)) << "already facing: unchanged";
+  const auto report = check(m, "cube", wall);
+  EXPECT_TRUE(find(report, "faces_particles")->passed) << find(report, "faces_particles")->detail;
+  EXPECT_LT(signed_volume(m), 0) << "every triangle flipped";
+}
+
 TEST(Mesh, OpenSolidFailsClosed) {
   const auto open = cube().without_patches({2});
   const auto report = check(open, "lidless", {MeshKind::solid, 0, 1.0, std::nullopt});
