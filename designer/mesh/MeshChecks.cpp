@@ -143,15 +143,12 @@ bool orient(TriangleMesh& mesh, MeshKind kind) {
 }
 
 FacingShares facing_shares(const TriangleMesh& mesh, const FacingAxis& axis) {
-  const auto sub = [](const Point& a, const Point& b) { return Point{a[0] - b[0], a[1] - b[1], a[2] - b[2]}; };
-  const auto dot = [](const Point& a, const Point& b) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; };
   const double length = std::sqrt(dot(axis.direction, axis.direction));
   const Point e{axis.direction[0] / length, axis.direction[1] / length, axis.direction[2] / length};
   double towards = 0, away = 0, total = 0;
   for (const auto& t : mesh.triangles) {
     const auto &a = mesh.vertices[t[0]], &b = mesh.vertices[t[1]], &c = mesh.vertices[t[2]];
-    const Point u = sub(b, a), v = sub(c, a);
-    const Point n{u[1] * v[2] - u[2] * v[1], u[2] * v[0] - u[0] * v[2], u[0] * v[1] - u[1] * v[0]};
+    const Point n = cross(sub(b, a), sub(c, a));
     const double twice_area = std::sqrt(dot(n, n));
     if (twice_area == 0) continue;
     total += twice_area;

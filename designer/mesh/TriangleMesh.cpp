@@ -6,16 +6,6 @@
 #include <queue>
 
 namespace designer::mesh {
-namespace {
-
-Point sub(const Point& a, const Point& b) {
-  return {a[0] - b[0], a[1] - b[1], a[2] - b[2]};
-}
-Point cross(const Point& a, const Point& b) {
-  return {a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]};
-}
-
-}  // namespace
 
 TriangleMesh TriangleMesh::without_patches(const std::vector<int>& drop) const {
   TriangleMesh kept;

@@ -11,6 +11,17 @@ namespace designer::mesh {
 using Point = std::array<double, 3>;  ///< m
 using Triangle = std::array<std::uint32_t, 3>;
 
+/// Point algebra for the mesh's own measurements.
+[[nodiscard]] inline Point sub(const Point& a, const Point& b) {
+  return {a[0] - b[0], a[1] - b[1], a[2] - b[2]};
+}
+[[nodiscard]] inline Point cross(const Point& a, const Point& b) {
+  return {a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]};
+}
+[[nodiscard]] inline double dot(const Point& a, const Point& b) {
+  return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+}
+
 struct TriangleMesh {
   std::vector<Point> vertices;      ///< m
   std::vector<Triangle> triangles;  ///< indices into vertices
