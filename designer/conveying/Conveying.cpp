@@ -35,11 +35,14 @@ using core::format_number;
 using materials::Material;
 using params::Fidelity;
 
-constexpr double kFeedSpeed = 0.2;        ///< m/s, particles leave the insertion face downwards
-constexpr double kFeedFactor = 10.0;      ///< feed rate over the screw's capacity at eta = 1
-constexpr double kCurvatureDeg = 10;      ///< mesh curvature for contact history (docs/engine.md)
-constexpr double kPrefillFraction = 0.4;  ///< of the centres' space; insert/pack places what fits
-constexpr double kSettleTau = 0.03;       ///< s, drag time constant while the pre-fill settles
+constexpr double kFeedSpeed = 0.2;    ///< m/s, particles leave the insertion face downwards
+constexpr double kFeedFactor = 10.0;  ///< feed rate over the screw's capacity at eta = 1
+constexpr double kCurvatureDeg = 10;  ///< mesh curvature for contact history (docs/engine.md)
+/// Of the centres' space; insert/pack places what fits (random placement jams near 0.3-0.4),
+/// and the rounds after settling fill the room above (2026-12-17: 0.4 and four rounds left
+/// the channel at about 60 % of its steady particle count, the cone empty).
+constexpr double kPrefillFraction = 0.55;
+constexpr double kSettleTau = 0.03;  ///< s, drag time constant while the pre-fill settles
 constexpr const char* kSeries = "throughput.txt";
 constexpr const char* kControl = "control.in";
 constexpr const char* kMetrics = "metrics.json";
@@ -49,9 +52,13 @@ double revolution_period(double rpm) {
   return 60.0 / rpm;
 }
 
+/// Even: each round settles for half a sample, and the samples must start on a multiple of
+/// the sample's steps (fix print writes on those).
+constexpr int kPrefillRounds = 6;
+static_assert(kPrefillRounds % 2 == 0);
+
 // LIGGGHTS seeds of one replicate (primes > 10000, all derived from --seed; the material
 // block derives its template and distribution seeds the same way).
-constexpr int kPrefillRounds = 4;
 int insertion_seed(int seed) {
   return dem::seed_prime(100 * seed + 71);
 }
@@ -66,12 +73,22 @@ struct Stepping {
   int chunk_steps = 0;  ///< steps per sample
 };
 
+// The spin-up in whole samples' steps (so that the samples after it stay on the boundaries
+// fix print writes on): its turns at its speed, rounded up to a whole sample of steps.
+int spinup_samples(const Settings& s) {
+  if (s.spinup_revolutions <= 0) return 0;
+  return static_cast<int>(std::ceil(s.spinup_revolutions * s.samples_per_revolution / s.spinup_speed_factor - 1e-9));
+}
+double spinup_turns(const Settings& s) {
+  return spinup_samples(s) * s.spinup_speed_factor / s.samples_per_revolution;
+}
+
 Stepping stepping(const Request& r) {
   const auto& s = r.settings;
   const double dt_max = s.dt_fraction * materials::contact_time(r.material, r.shape, 1.0 / s.stiffness_scale);
   const double sample_time = revolution_period(r.rpm) / s.samples_per_revolution;
   Stepping out;
-  // Even, so that the four pre-fill rounds of half a sample each end on a sample boundary
+  // Even, so that the pre-fill rounds of half a sample each end on a sample boundary
   // (fix print writes on multiples of its period).
   out.chunk_steps = 2 * static_cast<int>(std::ceil(sample_time / dt_max / 2));
   out.dt = sample_time / out.chunk_steps;
@@ -169,6 +186,19 @@ Series read_series(const fs::path& path) {
     s.screw_n.push_back(screw_n);
     s.lost_n.push_back(lost_n);
   }
+  return s;
+}
+
+// The spin-up's record (spinup.txt, one line: steps, particles before and after it, kg out
+// meanwhile); none for a run without one, or still in it.
+struct Spinup {
+  double steps = 0, particles_before = 0, particles_after = 0, out = 0;
+};
+
+Spinup read_spinup(const fs::path& folder) {
+  Spinup s;
+  std::ifstream in(folder / "spinup.txt");
+  if (!(in >> s.steps >> s.particles_before >> s.particles_after >> s.out)) return {};
   return s;
 }
 
@@ -289,6 +319,8 @@ json settings_json(const Settings& s) {
           {"ci_target", s.ci_target},
           {"min_batches", s.min_batches},
           {"jam_revolutions", s.jam_revolutions},
+          {"spinup_revolutions", s.spinup_revolutions},
+          {"spinup_speed_factor", s.spinup_speed_factor},
           {"max_leak_share", s.max_leak_share}};
 }
 
@@ -316,6 +348,7 @@ json metrics_json(const Result& r, const Request& q) {
           {"outflow_particles_per_rev", r.outflow_particles_per_rev},
           {"screw_particles_per_rev", r.screw_particles_per_rev},
           {"lost_particles_per_rev", r.lost_particles_per_rev},
+          {"spinup_revolutions", r.spinup_revolutions},
           {"particle_steps", r.particle_steps},
           {"engine_wall_s", r.engine_wall_s},
           {"total_wall_s", r.total_wall_s}};
@@ -426,6 +459,7 @@ Settings settings_for(Fidelity fidelity) {
       s.ci_target = 0.5;
       s.min_batches = 3;
       s.jam_revolutions = 3;
+      s.spinup_revolutions = 3;
       // Reported, not judged: at 1e-5 of the stiffness the regrind's particles are pressed
       // through the walls and flights about as often as they leave through the outlet.
       s.max_leak_share = std::numeric_limits<double>::infinity();
@@ -443,6 +477,12 @@ Settings settings_for(Fidelity fidelity) {
       s.max_revolutions = 16;
       s.ci_target = 0.03;
       s.jam_revolutions = 8;
+      // Three turns at 200 rpm after the pre-fill, for the steps of one and a half: at 100
+      // rpm the outflow came up only after 1-2 turns and levelled off after 3-7 (the longer
+      // the cone, the later), and the steady window had to wait for that (2026-12-17, the
+      // main job: windows from 2.5-7 turns, 7.5-12 turns in all). After the spin-up the
+      // 10 deg case conveyed at its steady rate from the first turn at 100 rpm.
+      s.spinup_revolutions = 3;
       // A leak is a sink that can lower m_rev by at most its share of the outflow; up to the
       // interval's own target (3 %) it cannot matter more than the interval does. Both
       // materials leak alike (1-2 %), so R moves less. (2 % refused the main job's 5° virgin
@@ -554,6 +594,10 @@ dem::CaseWriter conveying_case(const Request& r, const fs::path& geometry_dir) {
   w.number("prefill_zlo", r_max, "m, pre-fill: off the back wall");
   w.number("prefill_z_fill", spec.barrel.filling_length, "m, pre-fill: end of the filling zone");
   w.number("prefill_zhi", spec.barrel.length - r_max, "m, pre-fill: before the outlet");
+  // region cone refuses a zero length: without a cone (D_Z,max = D) a sliver of the nominal
+  // bore stands in for it.
+  w.number("prefill_z_cone", std::max(params::cone_end(spec.barrel), spec.barrel.filling_length + 1e-4),
+           "m, pre-fill: end of the cone");
   const double z_open = params::hopper_opening_start(spec);
   w.number("prefill_xlo", -spec.hopper.opening_width / 2 + r_max, "m, pre-fill: under the hopper opening");
   w.number("prefill_xhi", spec.hopper.opening_width / 2 - r_max, "m");
@@ -562,13 +606,16 @@ dem::CaseWriter conveying_case(const Request& r, const fs::path& geometry_dir) {
            "m, pre-fill: up to the hopper top");
   w.number("prefill_z_open", z_open + r_max, "m");
   w.number("prefill_z_close", z_open + spec.hopper.opening_length - r_max, "m");
-  for (int round = 1; round <= kPrefillRounds; ++round) {
-    w.number(fmt::format("seed_prefill{}", round), prefill_seed(r.seed, round),
-             fmt::format("pre-fill placement seed, round {} (prime > 10000)", round));
-  }
+  std::vector<double> prefill_seeds;
+  for (int round = 1; round <= kPrefillRounds; ++round) prefill_seeds.push_back(prefill_seed(r.seed, round));
+  w.list("prefill_seed", prefill_seeds, "pre-fill placement seeds, one round each (primes > 10000)");
   w.number("drag_gamma", materials::mean_particle_mass(r.material, r.shape) / kSettleTau,
            fmt::format("kg/s, settling drag: mean particle mass / {} s", format_number(kSettleTau)));
   w.number("settle_steps", st.chunk_steps / 2, "steps of settling per pre-fill round: half a sample");
+  w.number("spinup_factor", r.settings.spinup_speed_factor, "spin-up: times the screw speed");
+  w.number("spinup_turns", spinup_turns(r.settings), "spin-up: turns of the screw");
+  w.number("spinup_period", period / r.settings.spinup_speed_factor, "s, spin-up: one revolution");
+  w.number("spinup_steps", spinup_samples(r.settings) * st.chunk_steps, "spin-up: steps (whole samples')");
   w.number("chunk_steps", st.chunk_steps,
            fmt::format("steps per sample: 1/{} revolution", r.settings.samples_per_revolution));
   w.number("thermo_every", st.chunk_steps, "steps between log lines");
@@ -595,6 +642,11 @@ Result analyse(const fs::path& folder, const Request& q) {
   r.simulated_time = s.time.empty() ? 0 : s.time.back();
   r.revolutions = r.simulated_time / period;
   for (double n : s.inside_n) r.particle_steps += n * st.chunk_steps;
+  const Spinup spin = read_spinup(folder);
+  if (spin.steps > 0) {
+    r.spinup_revolutions = spinup_turns(q.settings);
+    r.particle_steps += spin.steps * (spin.particles_before + spin.particles_after) / 2;
+  }
   r.estimate = steady_part(r.sample_rate, q);
   const auto& e = r.estimate;
   if (s.out.empty() || s.out.back() <= 0) {
@@ -677,6 +729,14 @@ Result simulate(const Request& q, const Context& c) {
     if (c.say && elapsed - last_report >= 15) {
       last_report = elapsed;
       const Result now = analyse(work_dir, q);
+      if (now.sample_time.empty()) {  // no samples before the time axis starts
+        const double turns = spinup_turns(q.settings);
+        c.say(fmt::format("  {:5.0f} s: filling the channel (pre-fill{})", elapsed,
+                          turns > 0 ? fmt::format(", then {} turns at {} x the speed", format_number(turns),
+                                                  format_number(q.settings.spinup_speed_factor))
+                                    : ""));
+        return;
+      }
       std::string estimate = "not steady yet";
       if (now.status == Status::ok) {
         estimate = fmt::format("m_rev {:.3f} ± {:.3f} g/rev", now.m_rev * 1e3, now.m_rev_half_width * 1e3);

@@ -37,6 +37,11 @@ struct Settings {
   double ci_target = 0.03;      ///< stop once the 95 % half-width is below this fraction of m_rev
   int min_batches = 5;          ///< ... from at least this many one-revolution batches
   double jam_revolutions = 10;  ///< nothing out after this many revolutions: jammed
+  /// Turns of the screw at spinup_speed_factor x the speed after the pre-fill, before the
+  /// time axis starts: they fill and compact the channel and the cone in fewer steps than
+  /// the same turns at the real speed (m_rev does not depend on the speed; docs/conveying.md).
+  double spinup_revolutions = 0;
+  double spinup_speed_factor = 2;
   /// Particles leaving other than through the outlet (pressed through a wall, or through a
   /// flight into the screw), as a share of those through it, above which the evaluation
   /// is "lost atoms", not a number: softened contacts let the odd particle through.
@@ -96,10 +101,11 @@ struct Result {
                ? (lost_particles_per_rev + screw_particles_per_rev) / outflow_particles_per_rev
                : 0.0;
   }
-  double particle_steps = 0;  ///< sum over the run of particles x steps
-  double engine_wall_s = 0;   ///< the LIGGGHTS run
-  double total_wall_s = 0;    ///< this evaluation, geometry and analysis included
-  bool reused = false;        ///< the run had finished before
+  double spinup_revolutions = 0;  ///< turns of the spin-up before the time axis (at its speed)
+  double particle_steps = 0;      ///< sum over the run (spin-up included) of particles x steps
+  double engine_wall_s = 0;       ///< the LIGGGHTS run
+  double total_wall_s = 0;        ///< this evaluation, geometry and analysis included
+  bool reused = false;            ///< the run had finished before
   metrics::SteadyEstimate estimate;
   std::vector<double> sample_time, sample_out, sample_rate;  ///< series (s, kg, kg/rev per sample)
   std::vector<double> sample_particles;                      ///< particles in the domain per sample

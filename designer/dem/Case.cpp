@@ -1,6 +1,7 @@
 #include "designer/dem/Case.hpp"
 
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 
 #include <cstdlib>
 
@@ -25,6 +26,14 @@ CaseWriter::CaseWriter(std::string template_name)
 CaseWriter& CaseWriter::number(const std::string& name, double value, const std::string& comment) {
   // LIGGGHTS evaluates `equal` variables as formulas: the shortest round-trip text is exact.
   vars_.push_back(fmt::format("variable {:<16} equal {:<24} # {}", name, core::format_number(value), comment));
+  return *this;
+}
+
+CaseWriter& CaseWriter::list(const std::string& name, const std::vector<double>& values, const std::string& comment) {
+  std::vector<std::string> items;
+  for (double v : values) items.push_back(core::format_number(v));
+  vars_.push_back(
+      fmt::format("variable {:<16} index {:<24} # {}", name, fmt::format("{}", fmt::join(items, " ")), comment));
   return *this;
 }
 

@@ -18,6 +18,8 @@ class CaseWriter {
 
   /// `variable name equal value` (a number LIGGGHTS can compute with).
   CaseWriter& number(const std::string& name, double value, const std::string& comment);
+  /// `variable name index v1 v2 ...`: one value per pass of a loop that ends with `next name`.
+  CaseWriter& list(const std::string& name, const std::vector<double>& values, const std::string& comment);
   /// `variable name string text` (style names, file names, option words).
   CaseWriter& text(const std::string& name, const std::string& value, const std::string& comment);
   /// A generated file the template includes, e.g. materials.in.

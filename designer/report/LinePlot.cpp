@@ -59,7 +59,15 @@ std::string line_plot(const PlotSpec& spec) {
     }
   }
   if (!std::isfinite(x_lo)) x_lo = 0, x_hi = 1, y_lo = 0, y_hi = 1;
-  if (spec.zero_based && y_lo > 0 && y_lo < 0.5 * y_hi) y_lo = 0;  // start at zero when that costs little
+  // Room above and below the data, so that no point or error bar sits on the frame (an axis
+  // that starts at zero keeps its zero).
+  const double y_pad = 0.05 * (y_hi - y_lo);
+  y_hi += y_pad;
+  if (spec.zero_based && y_lo > 0 && y_lo < 0.5 * y_hi) {
+    y_lo = 0;  // start at zero when that costs little
+  } else if (!(spec.zero_based && y_lo == 0)) {
+    y_lo -= y_pad;
+  }
   const auto xt = nice_ticks(x_lo, x_hi), yt = nice_ticks(y_lo, y_hi);
   x_lo = std::min(x_lo, xt.front()), x_hi = std::max(x_hi, xt.back());
   y_lo = std::min(y_lo, yt.front()), y_hi = std::max(y_hi, yt.back());

@@ -8,6 +8,7 @@
 #include <chrono>
 #include <cmath>
 #include <fstream>
+#include <regex>
 #include <thread>
 
 #include "designer/core/Error.hpp"
@@ -246,6 +247,19 @@ TEST(Plots, ErrorBarsTickLabelsAndHeatMap) {
   bare.series[0].y_err.clear();
   EXPECT_EQ(bars(svg), 9u);
   EXPECT_EQ(bars(line_plot(bare)), 0u);
+  // Every error bar ends inside the plot's frame (top 40, bottom height - 56), not on it.
+  const std::regex bar_line(
+      R"re(<line x1="[-0-9.]+" y1="([-0-9.]+)" x2="[-0-9.]+" y2="([-0-9.]+)" style="stroke:#d62728;stroke-width:1.2)re");
+  size_t checked = 0;
+  for (auto it = std::sregex_iterator(svg.begin(), svg.end(), bar_line); it != std::sregex_iterator(); ++it) {
+    for (int g : {1, 2}) {
+      const double y = std::stod((*it)[g].str());
+      EXPECT_GT(y, 40.5) << "an error bar reaches the top of the frame";
+      EXPECT_LT(y, spec.height - 56 - 0.5) << "an error bar reaches the bottom of the frame";
+    }
+    ++checked;
+  }
+  EXPECT_EQ(checked, 9u);
   EXPECT_EQ(svg.find("00000000"), std::string::npos) << "tick labels carry rounding noise";
   EXPECT_NE(svg.find(">1.1<"), std::string::npos) << "ticks at the spacing's decimals";
   EXPECT_NE(svg.find(">0.9<"), std::string::npos) << "the axis covers the lower bar";
