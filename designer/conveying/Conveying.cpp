@@ -459,7 +459,11 @@ Settings settings_for(Fidelity fidelity) {
       s.ci_target = 0.5;
       s.min_batches = 3;
       s.jam_revolutions = 3;
-      s.spinup_revolutions = 3;
+      // One turn, so that the tests run the spin-up (with particles leaving meanwhile): three,
+      // as at fast, left the short smoke section no sooner steady (the window started after
+      // 2.5 turns at 100 rpm instead of 1.5 without) and cost 50 s instead of 36 s for the
+      // conveying test's run (2026-12-18).
+      s.spinup_revolutions = 1;
       // Reported, not judged: at 1e-5 of the stiffness the regrind's particles are pressed
       // through the walls and flights about as often as they leave through the outlet.
       s.max_leak_share = std::numeric_limits<double>::infinity();
@@ -732,8 +736,8 @@ Result simulate(const Request& q, const Context& c) {
       if (now.sample_time.empty()) {  // no samples before the time axis starts
         const double turns = spinup_turns(q.settings);
         c.say(fmt::format("  {:5.0f} s: filling the channel (pre-fill{})", elapsed,
-                          turns > 0 ? fmt::format(", then {} turns at {} x the speed", format_number(turns),
-                                                  format_number(q.settings.spinup_speed_factor))
+                          turns > 0 ? fmt::format(", then {} turn{} at {} x the speed", format_number(turns),
+                                                  turns == 1 ? "" : "s", format_number(q.settings.spinup_speed_factor))
                                     : ""));
         return;
       }

@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <cctype>
 #include <chrono>
 #include <fstream>
 #include <map>
@@ -75,12 +76,21 @@ std::string value_text(const Outcome& o) {
   return o.status + (o.reason.empty() ? "" : ": " + o.reason);
 }
 
-// The last progress line a running `designer simulate` printed ("  45 s: 1.25 of ...").
+// A progress line of `designer simulate`: "  45 s: 1.25 of at most ..." or "  16 s: filling
+// the channel ...".
+bool is_progress_line(const std::string& line) {
+  const size_t digits = line.find_first_not_of(' ');
+  if (digits == std::string::npos || !std::isdigit(static_cast<unsigned char>(line[digits]))) return false;
+  const size_t after = line.find_first_not_of("0123456789", digits);
+  return after != std::string::npos && line.compare(after, 4, " s: ") == 0;
+}
+
+// The last progress line a running `designer simulate` printed, without its time.
 std::string last_progress(const fs::path& log) {
   std::ifstream in(log);
   std::string line, last;
   while (std::getline(in, line)) {
-    if (line.find(" of at most ") != std::string::npos) last = line;
+    if (is_progress_line(line)) last = line;
   }
   const auto colon = last.find(": ");
   return colon == std::string::npos ? "starting" : last.substr(colon + 2);
