@@ -108,12 +108,9 @@ Runner add_simulate_command(CLI::App& app) {
     } else {
       fmt::print("status      {}: {}\n", conveying::status_name(r.status), r.reason);
     }
+    const std::string spinup = r.spinup_revolutions > 0 ? conveying::spinup_description(request.settings) : "";
     fmt::print("simulated   {:.2f} s = {:.2f} revolutions of {:.3f} s{}\n", r.simulated_time, r.revolutions, period,
-               r.spinup_revolutions > 0
-                   ? fmt::format(", after a spin-up of {} turn{} at {} x the speed",
-                                 core::format_number(r.spinup_revolutions), r.spinup_revolutions == 1 ? "" : "s",
-                                 core::format_number(request.settings.spinup_speed_factor))
-                   : "");
+               spinup.empty() ? "" : ", after a spin-up of " + spinup);
     fmt::print("wall time   {:.1f} s, of which LIGGGHTS {:.1f} s ({:.2e} particle-steps/s){}\n", r.total_wall_s,
                r.engine_wall_s, r.engine_wall_s > 0 ? r.particle_steps / r.engine_wall_s : 0.0,
                r.reused ? "  [re-used: finished before]" : "");

@@ -438,6 +438,13 @@ double default_timeout_s(Fidelity fidelity) {
   return 14 * 86400;
 }
 
+std::string spinup_description(const Settings& s) {
+  const double turns = spinup_turns(s);
+  if (turns <= 0) return "";
+  return fmt::format("{} turn{} at {} x the speed", format_number(turns), turns == 1 ? "" : "s",
+                     format_number(s.spinup_speed_factor));
+}
+
 Settings settings_for(Fidelity fidelity) {
   Settings s;
   s.fidelity = fidelity;
@@ -734,11 +741,9 @@ Result simulate(const Request& q, const Context& c) {
       last_report = elapsed;
       const Result now = analyse(work_dir, q);
       if (now.sample_time.empty()) {  // no samples before the time axis starts
-        const double turns = spinup_turns(q.settings);
+        const std::string spinup = spinup_description(q.settings);
         c.say(fmt::format("  {:5.0f} s: filling the channel (pre-fill{})", elapsed,
-                          turns > 0 ? fmt::format(", then {} turn{} at {} x the speed", format_number(turns),
-                                                  turns == 1 ? "" : "s", format_number(q.settings.spinup_speed_factor))
-                                    : ""));
+                          spinup.empty() ? "" : ", then " + spinup));
         return;
       }
       std::string estimate = "not steady yet";

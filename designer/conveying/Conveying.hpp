@@ -54,6 +54,9 @@ struct Settings {
 /// revolution limit ends it), so that only a hung engine meets it.
 [[nodiscard]] double default_timeout_s(params::Fidelity fidelity);
 
+/// The spin-up in words, "3 turns at 2 x the speed"; empty when the settings have none.
+[[nodiscard]] std::string spinup_description(const Settings& settings);
+
 /// The design as simulated at these settings (a shorter section, a lower hopper).
 [[nodiscard]] params::FeedZoneSpec simulated_design(const params::FeedZoneSpec& design, const Settings& settings);
 
