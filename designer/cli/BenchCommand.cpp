@@ -1,6 +1,7 @@
 // designer bench geometry: time and peak memory of building and exporting a feed zone
-// (all solids, STEP + STL at 7 mm, all mesh checks): the default study and the largest
-// feed zone of the paper's series (D_Z,max 65 mm at phi_Z 5 deg, the longest cone).
+// (all solids, STEP + STL at 7 mm, all mesh checks): the default study, the largest feed
+// zone of the paper's series (D_Z,max 65 mm at phi_Z 5 deg, the longest cone), and the
+// default with a conical root and with three flights (both lofted screws).
 
 #include <fmt/format.h>
 #include <sys/resource.h>
@@ -225,15 +226,28 @@ Runner add_bench_command(CLI::App& app) {
   return [=] {
     if (optimize_bench->parsed()) return bench_optimize(*trials, *noise, *dz_max, *max_evals, *r_tol);
     const fs::path dir = fs::temp_directory_path() / fmt::format("designer-bench-{}", ::getpid());
-    fmt::print("designer bench geometry: default feed zone, STEP + STL (7 mm) + checks, {} run(s) each, {} cores\n",
+    fmt::print("designer bench geometry: four feed zones, STEP + STL (7 mm) + checks, {} run(s) each, {} cores\n",
                args->repeat, std::thread::hardware_concurrency());
-    fmt::print("{:<22} {:>9} {:>7} {:>7} {:>14} {:>10}  {}\n", "feed zone", "median s", "min s", "max s",
+    fmt::print("{:<24} {:>9} {:>7} {:>7} {:>14} {:>10}  {}\n", "feed zone", "median s", "min s", "max s",
                "peak MB (sum)", "triangles", "target");
-    for (const bool largest : {false, true}) {
+    enum class Zone { standard, largest, conical_root, three_flights };
+    for (const Zone zone : {Zone::standard, Zone::largest, Zone::conical_root, Zone::three_flights}) {
       params::FeedZoneSpec spec;
-      if (largest) {
+      std::string name = "default (50 mm, 10 deg)";
+      double target_s = 3.0;  // issue 2: the default in 3 s, a conical root in 10 s
+      if (zone == Zone::largest) {
         spec.barrel.d_z_max = 65e-3;
         spec.barrel.phi_z = 5.0 * std::numbers::pi / 180.0;
+        name = "D_Z,max 65, phi_Z 5";
+        target_s = 0;
+      } else if (zone == Zone::conical_root) {
+        spec.screw.filling_extra_depth = 2e-3;
+        name = "conical root (+2 mm)";
+        target_s = 10.0;
+      } else if (zone == Zone::three_flights) {
+        spec.screw.flights = 3;
+        name = "three flights";
+        target_s = 0;
       }
       std::vector<Sample> samples;
       for (int i = 0; i < args->repeat; ++i) samples.push_back(run_once(spec, dir));
@@ -241,11 +255,11 @@ Runner add_bench_command(CLI::App& app) {
       long peak = 0;
       for (const auto& s : samples) peak = std::max(peak, s.peak_kib);
       const double median = samples[samples.size() / 2].wall_s;
-      const std::string target = largest ? "(no target)"
-                                         : fmt::format("{} <= 3 s, {} <= 500 MB", median <= 3.0 ? "met" : "MISSED",
-                                                       double(peak) / 1024.0 <= 500 ? "met" : "MISSED");
-      fmt::print("{:<22} {:>9.2f} {:>7.2f} {:>7.2f} {:>14.0f} {:>10}  {}\n",
-                 largest ? "D_Z,max 65, phi_Z 5" : "default (50 mm, 10 deg)", median, samples.front().wall_s,
+      const std::string target =
+          target_s == 0 ? "(no target)"
+                        : fmt::format("{} <= {} s, {} <= 500 MB", median <= target_s ? "met" : "MISSED",
+                                      core::format_number(target_s), double(peak) / 1024.0 <= 500 ? "met" : "MISSED");
+      fmt::print("{:<24} {:>9.2f} {:>7.2f} {:>7.2f} {:>14.0f} {:>10}  {}\n", name, median, samples.front().wall_s,
                  samples.back().wall_s, double(peak) / 1024.0, samples.front().triangles, target);
     }
     fs::remove_all(dir);

@@ -241,11 +241,34 @@ metrics::SteadyEstimate steady_part(const std::vector<double>& x, const Request&
   return e;
 }
 
-// The stop rule, checked while the engine runs: the interval is tight, or nothing came out
-// long after it should have.
+// Leaks this far beyond the tolerance, summed from the start of the time axis, stop a run
+// after its first revolution: no steady window would bring them under the tolerance, and
+// the run would only spend its hours on a number it may not report (superquadric regrind
+// platelets at `fast` left through the walls 4 x as often as through the outlet).
+constexpr double kRunawayLeakFactor = 10;
+
+// Why a run leaks beyond rescue, or empty.
+std::string runaway_leak(const Series& s, const Request& r) {
+  if (s.time.empty() || !std::isfinite(r.settings.max_leak_share)) return "";
+  const double revolutions = s.time.back() / revolution_period(r.rpm);
+  const double lost = s.lost_n.back(), screw = s.screw_n.back(), out = s.out_n.back();
+  const double allowed = kRunawayLeakFactor * r.settings.max_leak_share;
+  if (revolutions < 1 || lost + screw <= allowed * std::max(out, 1.0)) return "";
+  return fmt::format(
+      "in the first {:.2f} revolutions {:.0f} particles left through the walls and {:.0f} were pushed into the "
+      "screw, against {:.0f} through the outlet: more than {:.0f} x the {:.0f} % allowed, so the run stopped early",
+      revolutions, lost, screw, out, kRunawayLeakFactor, 100 * r.settings.max_leak_share);
+}
+
+// The stop rule, checked while the engine runs: the interval is tight, nothing came out
+// long after it should have, or the run leaks beyond rescue.
 bool should_stop(const fs::path& work_dir, const Request& r, std::string& why) {
   const Series s = read_series(work_dir / kSeries);
   if (s.time.empty()) return false;
+  if (!runaway_leak(s, r).empty()) {
+    why = "leaking";
+    return true;
+  }
   const double revolutions = s.time.back() / revolution_period(r.rpm);
   if (s.out.back() <= 0 && revolutions >= r.settings.jam_revolutions) {
     why = "jammed";
@@ -599,8 +622,10 @@ dem::CaseWriter conveying_case(const Request& r, const fs::path& geometry_dir) {
   w.number("prefill_fraction", kPrefillFraction, "volume fraction of the random pre-fill (insert/pack)");
   w.number("prefill_r_bore", spec.barrel.d / 2 - r_max, "m, pre-fill: inside the nominal bore");
   w.number("prefill_r_fill", spec.barrel.d_z_max / 2 - r_max, "m, pre-fill: inside the filling zone");
+  // The nominal root, the largest: a conical root's deeper channel is not pre-filled below it.
   w.number("prefill_r_root", params::screw_root_diameter(spec) / 2 + r_max, "m, pre-fill: outside the screw root");
-  w.number("screw_core_r", params::screw_root_diameter(spec) / 2 - r_max / 2,
+  // The root's smallest radius (under the filling zone when the root is conical).
+  w.number("screw_core_r", params::screw_filling_root_diameter(spec) / 2 - r_max / 2,
            "m, a particle centre this close to the axis is inside the screw");
   w.number("prefill_zlo", r_max, "m, pre-fill: off the back wall");
   w.number("prefill_z_fill", spec.barrel.filling_length, "m, pre-fill: end of the filling zone");
@@ -663,6 +688,11 @@ Result analyse(const fs::path& folder, const Request& q) {
   if (s.out.empty() || s.out.back() <= 0) {
     r.status = Status::jammed;
     r.reason = fmt::format("no mass left through the outlet in {} revolutions", format_number(r.revolutions));
+    return r;
+  }
+  if (const std::string leak = runaway_leak(s, q); !leak.empty()) {
+    r.status = Status::lost_atoms;
+    r.reason = leak;
     return r;
   }
   if (!e.steady) {
@@ -734,7 +764,11 @@ Result simulate(const Request& q, const Context& c) {
     if (!stop_requested && should_stop(work_dir, q, why)) {
       request_stop(work_dir, why);
       stop_requested = true;
-      if (c.say) c.say(fmt::format("stopping: {}", why == "precise" ? "the interval is tight enough" : why));
+      if (c.say) {
+        c.say(fmt::format("stopping: {}", why == "precise"   ? "the interval is tight enough"
+                                          : why == "leaking" ? "particles leak through the walls far beyond the limit"
+                                                             : why));
+      }
     }
     const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     if (c.say && elapsed - last_report >= 15) {

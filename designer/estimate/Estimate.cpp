@@ -73,7 +73,9 @@ Estimate estimate(const params::FeedZoneSpec& d, const materials::Material& mate
 
   if (d.barrel.d_z_max > bore) {
     const double land = std::max(0.0, 1.0 - flights * d.screw.flight_width / lead);
-    const double fill_area = kPi / 4 * (d.barrel.d_z_max * d.barrel.d_z_max - root * root) * land;
+    // A conical root (screw.filling_extra_depth_mm) deepens the channel under the filling zone.
+    const double fill_root = params::screw_filling_root_diameter(d);
+    const double fill_area = kPi / 4 * (d.barrel.d_z_max * d.barrel.d_z_max - fill_root * fill_root) * land;
     e.demand = fill_area / area;
     // Axial force balance on the bulk in the cone: the thrust p·A_proj meets the wall's
     // normal pressure and its friction, p_wall·A_proj·(1 + f cot(phi)); a steeper cone

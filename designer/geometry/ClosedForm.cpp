@@ -3,6 +3,7 @@
 #include <array>
 #include <cmath>
 #include <numbers>
+#include <vector>
 
 namespace designer::geometry {
 namespace {
@@ -60,9 +61,25 @@ double bore_volume(const params::FeedZoneSpec& spec) {
 double screw_volume(const params::FeedZoneSpec& spec) {
   const auto& screw = spec.screw;
   const double r_root = params::screw_root_diameter(spec) / 2, r_tip = params::screw_tip_diameter(spec) / 2;
-  const double turns = (screw.length - 2 * kFlightEndGap - screw.flight_width) / screw.pitch;
-  return pi * r_root * r_root * screw.length +
-         screw.flights * pi * turns * screw.flight_width * (r_tip * r_tip - r_root * r_root);
+  if (params::screw_is_swept(spec)) {
+    const double turns = (screw.length - 2 * params::screw_flight_end_gap(spec) - screw.flight_width) / screw.pitch;
+    return pi * r_root * r_root * screw.length +
+           screw.flights * pi * turns * screw.flight_width * (r_tip * r_tip - r_root * r_root);
+  }
+  // The root of revolution: frusta between the kinks (filling-zone end, cone end) that lie
+  // on the screw.
+  std::vector<double> z = {0.0};
+  for (double kink : {spec.barrel.filling_length, params::cone_end(spec.barrel)}) {
+    if (kink > z.back() && kink < screw.length) z.push_back(kink);
+  }
+  z.push_back(screw.length);
+  double root = 0;
+  for (size_t i = 0; i + 1 < z.size(); ++i) {
+    const double a = params::screw_root_diameter_at(spec, z[i]) / 2;
+    const double b = params::screw_root_diameter_at(spec, z[i + 1]) / 2;
+    root += pi * (z[i + 1] - z[i]) * (a * a + a * b + b * b) / 3;
+  }
+  return root + screw.flights * screw.flight_width / screw.pitch * (pi * r_tip * r_tip * screw.length - root);
 }
 
 double barrel_part_volume(const params::FeedZoneSpec& spec) {

@@ -14,15 +14,15 @@ namespace designer::geometry {
 /// m³: the barrel part, i.e. the tube minus the bore (the throat is cut only inside the tube).
 [[nodiscard]] double barrel_part_volume(const params::FeedZoneSpec& spec);
 
-/// m³: the screw: root cylinder over its length plus each flight, the screw-motion sweep
-/// of its rectangular profile above the root (volume = sweep angle x first moment of the
-/// profile about the axis): pi · turns · land width · (r_tip² − r_root²). The flights
-/// start 1 mm after the screw's start and end 1 mm + one land width before its end
-/// (see FeedZoneCad.cpp), with radial end faces.
+/// m³: the screw: its root of revolution plus each flight above it.
+/// - Swept (one flight, cylindrical root): the flight is the screw-motion sweep of its
+///   rectangular profile (volume = sweep angle x first moment of the profile about the
+///   axis): pi · turns · land width · (r_tip² − r_root²). It starts 1 mm after the screw's
+///   start and ends 1 mm + one land width before its end, with radial end faces.
+/// - Lofted: every transverse section holds n lands of angle 2 pi · land width / lead over
+///   the whole length, so the flights fill n · land width / lead of the annulus between the
+///   local root and the tip: volume n · (w / lead) · (pi r_tip² L − root volume).
 [[nodiscard]] double screw_volume(const params::FeedZoneSpec& spec);
-
-/// Where a flight starts and ends along z, m (shared by the CAD model and the closed form).
-inline constexpr double kFlightEndGap = 1e-3;
 
 /// m²: area inside a circle of radius rho and a strip |y| < a (x > 0 side only): the
 /// cross-section of one groove out to radius rho. S(rho) = a sqrt(rho² − a²) + rho² asin(a/rho).

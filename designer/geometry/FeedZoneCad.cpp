@@ -3,8 +3,6 @@
 #include <fmt/format.h>
 #include <gmsh.h>
 
-#include <unistd.h>
-
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
@@ -323,51 +321,21 @@ PartOutput build_barrel_and_hopper(const params::FeedZoneSpec& spec, const CadOp
   return output;
 }
 
-// A solid built in metres, in mm: written as BREP and read back with gmsh's import scaling,
-// a similarity transform. (occ::dilate goes through a general transform that turns the
-// helical faces into approximations: +0.54 % volume on the two-flight screw.)
-int to_mm(int volume) {
-  const std::filesystem::path brep =
-      std::filesystem::temp_directory_path() / fmt::format("designer-screw-{}.brep", ::getpid());
-  occ::synchronize();
-  keep_only_volumes({volume});
-  gmsh::write(brep.string());
-  vectorpair all, imported;
-  occ::getEntities(all);
-  occ::remove(all, true);
-  struct RestoreScaling {  // also when the import throws: later imports must not be scaled
-    ~RestoreScaling() { gmsh::option::setNumber("Geometry.OCCScaling", 1); }
-  } restore;
-  gmsh::option::setNumber("Geometry.OCCScaling", kMm);
-  occ::importShapes(brep.string(), imported);
-  std::filesystem::remove(brep);
-  return single_volume(imported, "reading the screw back in mm");
-}
-
-PartOutput build_screw(const params::FeedZoneSpec& spec, const CadOptions& options, const core::OperationLog& log) {
-  const Dims d(spec);
+// One flight on a cylindrical root (the default): the flight's axial profile swept along a
+// helix with the Frenet trihedron, the only one that keeps a helical sweep exact
+// (docs/geometry.md), fused with the root cylinder. Its meshes, and the runs cached by them,
+// stay what they were before the lofted screw came.
+int swept_screw(const params::FeedZoneSpec& spec, double limit, const core::OperationLog& log) {
   const auto& screw = spec.screw;
-  const double limit = options.operation_limit_s;
-  // Fusing two helical flights with the root hangs in OCC 7.6 when the screw is built in mm
-  // (the CAD unit), and finishes in about 10 s when it is built in metres, where OCC's
-  // absolute tolerances are 1000 x coarser relative to the part (the flights' surfaces are
-  // then within 0.01 mm of the exact helicoid, against a clearance of 0.3 mm); the fused
-  // screw is then brought to mm (to_mm below). One flight stays in mm: its meshes, and the
-  // runs cached by them, do not change.
-  const double unit = screw.flights == 1 ? kMm : 1.0;
-  const double r_root = params::screw_root_diameter(spec) / 2 * unit;
-  const double r_tip = params::screw_tip_diameter(spec) / 2 * unit;
-  const double pitch = screw.pitch * unit, width = screw.flight_width * unit, length = screw.length * unit;
-  PartOutput output;
-  GmshSession session;
-  new_model("screw");
-
-  // The flight: its axial profile swept along a helix with the Frenet trihedron, the only
-  // one that keeps a helical sweep exact (docs/geometry.md). It reaches 0.5 mm into the
-  // root so that the fuse has overlap, and starts/ends 1 mm inside the core's ends so that
-  // no faces coincide (coincident faces make OCC's fuse hang).
-  const double r_in = std::max(0.5 * r_root, r_root - 0.5 * unit / kMm);
-  const double z0 = kFlightEndGap * unit, z1 = length - kFlightEndGap * unit - width;
+  const double r_root = params::screw_root_diameter(spec) / 2 * kMm;
+  const double r_tip = params::screw_tip_diameter(spec) / 2 * kMm;
+  const double pitch = screw.pitch * kMm, width = screw.flight_width * kMm, length = screw.length * kMm;
+  // The flight reaches 0.5 mm into the root so that the fuse has overlap, and starts/ends
+  // 1 mm inside the core's ends so that no faces coincide (coincident faces make OCC's fuse
+  // hang).
+  const double r_in = std::max(0.5 * r_root, r_root - 0.5);
+  const double gap = params::screw_flight_end_gap(spec) * kMm;
+  const double z0 = gap, z1 = length - gap - width;
   const double turns = (z1 - z0) / pitch;
   const int points = std::max(8, static_cast<int>(std::ceil(turns * kHelixPointsPerTurn)));
   std::vector<int> helix;
@@ -385,26 +353,100 @@ PartOutput build_screw(const params::FeedZoneSpec& spec, const CadOptions& optio
     occ::addPipe({{2, profile}}, path, out, "Frenet");
     return single_volume(out, "sweeping the flight");
   });
-  // More flights are copies turned by 360°/n about the axis: each advances one pitch (the
-  // lead) per turn, so neighbours are pitch/n apart along the axis and none touches another.
-  vectorpair flights = {{3, flight}};
-  for (int k = 1; k < screw.flights; ++k) {
-    vectorpair copy;
-    occ::copy({{3, flight}}, copy);
-    occ::rotate(copy, 0, 0, 0, 0, 0, 1, 2 * pi * k / screw.flights);
-    flights.insert(flights.end(), copy.begin(), copy.end());
-  }
-  int screw_volume = guarded(log, limit, "fuse flights and screw root", [&] {
-    // The root's seam line is turned away from every flight's start face (at angles
-    // 360°·k/n): a quarter turn with one flight, half-way between start faces with more.
-    // Then the fuse never has to cut a face along a seam (measured with one flight: the
-    // fuse takes 0.66 s instead of 0.95 s).
+  return guarded(log, limit, "fuse flight and screw root", [&] {
+    // The root's seam line is turned a quarter turn away from the flight's start face, so
+    // the fuse never cuts a face along a seam (0.66 s instead of 0.95 s).
     const int core = occ::addCylinder(0, 0, 0, 0, 0, length, r_root);
-    const double seam = screw.flights == 1 ? pi / 2 : pi / screw.flights;
-    occ::rotate({{3, core}}, 0, 0, 0, 0, 0, 1, seam + 0.1);
-    return single_volume(fuse({{3, core}}, flights), "fusing the screw");
+    occ::rotate({{3, core}}, 0, 0, 0, 0, 0, 1, pi / 2 + 0.1);
+    return single_volume(fuse({{3, core}}, {{3, flight}}), "fusing the screw");
   });
-  if (unit != kMm) screw_volume = guarded(log, limit, "scale the screw to mm", [&] { return to_mm(screw_volume); });
+}
+
+// Several flights, or a conical root: a loft through transverse sections, sewn from one
+// loft per zone of the root (filling zone, cone, nominal bore). Fusing helical flights with
+// a root hangs or fails in OCC 7.6 for most of these screws (docs/geometry.md); the loft
+// has no boolean at all. Each section is the root's circle at that z with the flights'
+// lands on it: flight k covers the angles [a_k - land, a_k], a_k = 2 pi (z / lead + k / n),
+// so every section is the one before it turned about the axis, with the local root radius.
+// The flights run to both ends of the screw.
+int lofted_screw(const params::FeedZoneSpec& spec, double limit, const core::OperationLog& log) {
+  const auto& screw = spec.screw;
+  const int n = screw.flights;
+  const double r_tip = params::screw_tip_diameter(spec) / 2 * kMm;
+  const double lead = screw.pitch * kMm, length = screw.length * kMm;
+  const double land = 2 * pi * screw.flight_width / screw.pitch;  // angle of a land in a section
+  const double gap = 2 * pi / n - land;                           // angle of the root between lands
+  // Root arcs split into pieces below a right angle: OCC's three-point arcs stay unambiguous.
+  const int root_pieces = static_cast<int>(std::ceil(gap / (pi / 2)));
+
+  // Zone boundaries: the root's kinks lie on sections, so each loft is smooth.
+  std::vector<double> bounds = {0};
+  for (double z : {spec.barrel.filling_length, params::cone_end(spec.barrel)}) {
+    if (params::screw_has_conical_root(spec) && z * kMm > bounds.back() + 1e-6 && z * kMm < length - 1e-6) {
+      bounds.push_back(z * kMm);
+    }
+  }
+  bounds.push_back(length);
+
+  const auto section = [&](double z) {
+    const double r_root = params::screw_root_diameter_at(spec, z / kMm) / 2 * kMm;
+    const int centre = occ::addPoint(0, 0, z);
+    const auto at = [&](double r, double a) { return occ::addPoint(r * std::cos(a), r * std::sin(a), z); };
+    std::vector<int> curves;
+    const double turn = 2 * pi * z / lead;
+    int first = -1, previous = -1;
+    for (int k = 0; k < n; ++k) {
+      const double a1 = turn + 2 * pi * k / n, a0 = a1 - land;
+      const int p0 = previous < 0 ? at(r_root, a0) : previous;
+      if (first < 0) first = p0;
+      const int p1 = at(r_tip, a0), p2 = at(r_tip, a1), p3 = at(r_root, a1);
+      curves.push_back(occ::addLine(p0, p1));
+      curves.push_back(occ::addCircleArc(p1, centre, p2));
+      curves.push_back(occ::addLine(p2, p3));
+      int from = p3;
+      for (int j = 1; j <= root_pieces; ++j) {
+        const bool closes = j == root_pieces && k == n - 1;
+        const int to = closes ? first : at(r_root, a1 + gap * j / root_pieces);
+        curves.push_back(occ::addCircleArc(from, centre, to));
+        from = to;
+      }
+      previous = from;
+    }
+    return occ::addWire(curves);
+  };
+
+  return guarded(log, limit, "loft and sew the screw", [&] {
+    std::vector<int> faces;
+    int start_cap = -1, end_cap = -1;
+    for (size_t zone = 0; zone + 1 < bounds.size(); ++zone) {
+      const double z0 = bounds[zone], z1 = bounds[zone + 1];
+      // As many sections per turn as the swept screw has helix points, at least three per zone.
+      const int steps = std::max(2, static_cast<int>(std::ceil((z1 - z0) / lead * kHelixPointsPerTurn)));
+      std::vector<int> wires;
+      for (int i = 0; i <= steps; ++i) wires.push_back(section(z0 + (z1 - z0) * i / steps));
+      vectorpair lateral;
+      occ::addThruSections(wires, lateral, -1, false, false);
+      for (const auto& [dim, tag] : lateral) {
+        if (dim == 2) faces.push_back(tag);
+      }
+      if (zone == 0) start_cap = occ::addPlaneSurface({wires.front()});
+      if (zone + 2 == bounds.size()) end_cap = occ::addPlaneSurface({wires.back()});
+    }
+    faces.push_back(start_cap);
+    faces.push_back(end_cap);
+    const int shell = occ::addSurfaceLoop(faces, -1, true);
+    return occ::addVolume({shell});
+  });
+}
+
+PartOutput build_screw(const params::FeedZoneSpec& spec, const CadOptions& options, const core::OperationLog& log) {
+  const Dims d(spec);
+  const double limit = options.operation_limit_s;
+  PartOutput output;
+  GmshSession session;
+  new_model("screw");
+  const int screw_volume =
+      params::screw_is_swept(spec) ? swept_screw(spec, limit, log) : lofted_screw(spec, limit, log);
   occ::synchronize();
   keep_only_volumes({screw_volume});
   const double volume = occ_volume(screw_volume) * kMm3;

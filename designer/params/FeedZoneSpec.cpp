@@ -24,6 +24,30 @@ double screw_root_diameter(const FeedZoneSpec& spec) {
   return spec.barrel.d - 2.0 * spec.screw.flight_depth;
 }
 
+double screw_filling_root_diameter(const FeedZoneSpec& spec) {
+  return screw_root_diameter(spec) - 2.0 * spec.screw.filling_extra_depth;
+}
+
+bool screw_has_conical_root(const FeedZoneSpec& spec) {
+  return spec.screw.filling_extra_depth > 0;
+}
+
+double screw_root_diameter_at(const FeedZoneSpec& spec, double z) {
+  const double nominal = screw_root_diameter(spec), filling = screw_filling_root_diameter(spec);
+  const double z_fill = spec.barrel.filling_length, z_cone = cone_end(spec.barrel);
+  if (z <= z_fill) return filling;
+  if (z >= z_cone) return nominal;
+  return filling + (nominal - filling) * (z - z_fill) / (z_cone - z_fill);
+}
+
+bool screw_is_swept(const FeedZoneSpec& spec) {
+  return spec.screw.flights == 1 && !screw_has_conical_root(spec);
+}
+
+double screw_flight_end_gap(const FeedZoneSpec& spec) {
+  return screw_is_swept(spec) ? 1e-3 : 0.0;
+}
+
 double screw_tip_diameter(const FeedZoneSpec& spec) {
   return spec.barrel.d - 2.0 * spec.screw.clearance;
 }

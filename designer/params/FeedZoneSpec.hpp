@@ -44,6 +44,9 @@ struct ScrewSpec {
   double flight_width = 3.5e-3;  ///< m, axial flight land width 0.1·D [choice]
   double clearance = 0.3e-3;     ///< m, radial gap between flight tip and nominal bore [choice]
   double length = 360e-3;        ///< m, from the back wall; ≤ barrel length [choice]
+  /// m, extra channel depth under the filling zone: the root runs conically under the
+  /// barrel's cone from there to the nominal root. 0: a cylindrical root [choice].
+  double filling_extra_depth = 0;
 };
 
 struct MeshSpec {
@@ -69,6 +72,21 @@ struct FeedZoneSpec {
 [[nodiscard]] double barrel_outer_diameter(const BarrelSpec& barrel);
 /// m, root diameter of the screw in the nominal bore.
 [[nodiscard]] double screw_root_diameter(const FeedZoneSpec& spec);
+/// m, root diameter of the screw under the filling zone (= the nominal root unless the root is
+/// conical).
+[[nodiscard]] double screw_filling_root_diameter(const FeedZoneSpec& spec);
+/// m, root diameter at axial position z (m): the filling-zone root, then linear under the
+/// barrel's cone, then the nominal root.
+[[nodiscard]] double screw_root_diameter_at(const FeedZoneSpec& spec, double z);
+/// true if the root is conical under the cone (screw.filling_extra_depth_mm > 0).
+[[nodiscard]] bool screw_has_conical_root(const FeedZoneSpec& spec);
+/// true for one flight on a cylindrical root, which the CAD model sweeps along a helix and
+/// fuses with the root; every other screw is lofted from transverse sections
+/// (geometry/FeedZoneCad.cpp).
+[[nodiscard]] bool screw_is_swept(const FeedZoneSpec& spec);
+/// m, gap between each end of the screw and its flights: 1 mm on the swept screw (no faces
+/// of the fuse coincide), 0 on a lofted one, whose flights run to both ends.
+[[nodiscard]] double screw_flight_end_gap(const FeedZoneSpec& spec);
 /// m, flight tip diameter, D − 2·clearance.
 [[nodiscard]] double screw_tip_diameter(const FeedZoneSpec& spec);
 /// m, z of the hopper opening's upstream edge (the opening is centred on the filling zone).

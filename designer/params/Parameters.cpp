@@ -67,13 +67,16 @@ const std::array kParameters{
     LENGTH("hopper.top_length_mm", hopper.top_length, "axial length of the funnel's top [choice]"),
     LENGTH("hopper.top_width_mm", hopper.top_width, "width of the funnel's top [choice]"),
     LENGTH("hopper.wall_thickness_mm", hopper.wall_thickness, "hopper sheet thickness [choice]"),
-    COUNT("screw.flights", screw.flights, "number of flights [paper: single-flighted]"),
+    COUNT("screw.flights", screw.flights, "number of flights, 1 to 6 [paper: single-flighted]"),
     LENGTH("screw.pitch_mm", screw.pitch, "lead of each flight (pitch = D) [choice]"),
     LENGTH("screw.flight_depth_mm", screw.flight_depth,
            "channel depth in the nominal bore; root diameter = D - 2x this [choice]"),
     LENGTH("screw.flight_width_mm", screw.flight_width, "flight land width, measured axially (0.1 D) [choice]"),
     LENGTH("screw.clearance_mm", screw.clearance, "radial gap between flight tip and nominal bore [choice]"),
     LENGTH("screw.length_mm", screw.length, "screw length from the back wall, <= barrel length [choice]"),
+    LENGTH("screw.filling_extra_depth_mm", screw.filling_extra_depth,
+           "extra channel depth under the filling zone: the root there is D - 2x (flight depth + this) and "
+           "runs conically under the barrel's cone to the nominal root; 0 = cylindrical root [choice]"),
     LENGTH("mesh.max_size_mm", mesh.max_size, "largest triangle edge of the DEM meshes [paper: 7]"),
     COUNT("mesh.points_per_circle", mesh.points_per_circle,
           "edges per full circle on curved faces; 40 keeps the chord error of volumes < 0.5 % "

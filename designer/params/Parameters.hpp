@@ -16,6 +16,11 @@ namespace designer::params {
 
 enum class ParameterType { length_mm, angle_deg, count, flag };
 
+/// The one geometry parameter that may be 0 (no conical root). A study dumps it only when it
+/// is set, because the dump is part of evaluation and journal identities, which studies
+/// written before it existed keep.
+inline constexpr std::string_view kFillingExtraDepthKey = "screw.filling_extra_depth_mm";
+
 struct ParameterInfo {
   std::string_view key;  ///< "barrel.d_z_max_mm": section path + name with unit suffix
   ParameterType type;

@@ -334,6 +334,7 @@ std::string dump_study(const Study& study) {
   }
   std::string section;
   for (const auto& info : geometry_parameters()) {
+    if (info.key == kFillingExtraDepthKey && info.get(study.geometry) == 0) continue;  // only when set
     const auto dot = info.key.rfind('.');
     const std::string this_section(info.key.substr(0, dot));
     if (this_section != section) {

@@ -16,6 +16,10 @@ namespace {
 
 using core::format_number;
 
+constexpr int kMaxFlights = 6;
+/// The root under the filling zone keeps at least this share of D as its diameter.
+constexpr double kMinFillingRootShare = 0.2;
+
 class Checker {
  public:
   Checker(const FeedZoneSpec& spec, std::vector<core::Issue>& issues) : spec_(spec), issues_(issues) {}
@@ -53,17 +57,19 @@ std::vector<core::Issue> validate(const FeedZoneSpec& spec) {
   for (const auto& info : geometry_parameters()) {
     const double value = info.get(spec);
     if (info.type == ParameterType::length_mm) {
-      check.require(std::isfinite(value) && value > 0, info.key, "must be a finite length > 0 mm");
+      if (info.key == kFillingExtraDepthKey) {  // 0 switches the conical root off
+        check.require(std::isfinite(value) && value >= 0, info.key, "must be a finite length >= 0 mm");
+      } else {
+        check.require(std::isfinite(value) && value > 0, info.key, "must be a finite length > 0 mm");
+      }
     }
   }
   check.require(check("barrel.phi_z_deg") > 0 && check("barrel.phi_z_deg") < 90, "barrel.phi_z_deg",
                 "must be > 0 and < 90 degrees (half-angle of the cone)");
   check.require(check("barrel.grooves.count") >= 0 && check("barrel.grooves.count") <= 64, "barrel.grooves.count",
                 "must be between 0 (smooth) and 64");
-  // Two flights fuse with the root in OCC 7.6 when built in metres (geometry/FeedZoneCad.cpp);
-  // three took 18-84 s or gave no solid, so not yet.
-  check.require(check("screw.flights") >= 1 && check("screw.flights") <= 2, "screw.flights",
-                "must be 1 or 2 (three or more flights do not fuse reliably in OpenCASCADE 7.6 yet)");
+  check.require(check("screw.flights") >= 1 && check("screw.flights") <= kMaxFlights, "screw.flights",
+                fmt::format("must be between 1 and {}", kMaxFlights));
   check.require(check("mesh.max_size_mm") >= 0.5 && check("mesh.max_size_mm") <= 50, "mesh.max_size_mm",
                 "must be between 0.5 and 50 mm");
   check.require(check("mesh.points_per_circle") >= 36 && check("mesh.points_per_circle") <= 360,
@@ -135,6 +141,19 @@ std::vector<core::Issue> validate(const FeedZoneSpec& spec) {
   check.require(check("screw.clearance_mm") < check("screw.flight_depth_mm"), "screw.clearance_mm",
                 fmt::format("must be < screw.flight_depth_mm ({} mm)", format_number(check("screw.flight_depth_mm"))),
                 {"screw.flight_depth_mm"});
+  const double extra = check(kFillingExtraDepthKey);
+  if (extra > 0) {
+    const double room = d / 2 - check("screw.flight_depth_mm") - kMinFillingRootShare * d / 2;
+    check.require(extra < room, kFillingExtraDepthKey,
+                  fmt::format("must be < {} mm: the root under the filling zone keeps a diameter of at least "
+                              "{} x barrel.d_mm",
+                              format_number(std::round(room * 1000) / 1000), format_number(kMinFillingRootShare)),
+                  {"barrel.d_mm", "screw.flight_depth_mm"});
+    check.require(d_z_max > d, kFillingExtraDepthKey,
+                  "must be 0 when barrel.d_z_max_mm = barrel.d_mm: the root is conical under the barrel's cone, "
+                  "and there is none",
+                  {"barrel.d_mm", "barrel.d_z_max_mm"});
+  }
   check.require(check("screw.length_mm") <= length, "screw.length_mm",
                 fmt::format("must be <= barrel.length_mm ({} mm)", format_number(length)), {"barrel.length_mm"});
   check.require(check("screw.length_mm") >= check("screw.pitch_mm") + 2 * flight_width, "screw.length_mm",

@@ -57,20 +57,27 @@ std::string half_section_svg(const params::FeedZoneSpec& spec, const std::string
            kSmall);
 
   // Screw first (the barrel wall is drawn over its ends).
-  const double r_root = params::screw_root_diameter(spec) / 2, r_tip = params::screw_tip_diameter(spec) / 2;
+  const double r_tip = params::screw_tip_diameter(spec) / 2;
+  const auto root_at = [&](double z) { return params::screw_root_diameter_at(spec, z) / 2; };
   std::vector<std::pair<double, double>> root;
   root.push_back({X(0), Y(0)});
-  root.push_back({X(0), Y(r_root)});
-  root.push_back({X(s.length), Y(r_root)});
+  root.push_back({X(0), Y(root_at(0))});
+  for (double kink : {z_fill, z_cone}) {  // a conical root bends where the barrel's cone does
+    if (kink > 0 && kink < s.length) root.push_back({X(kink), Y(root_at(kink))});
+  }
+  root.push_back({X(s.length), Y(root_at(s.length))});
   root.push_back({X(s.length), Y(0)});
   svg.polyline(root, kScrew, true);
-  // Flights cut by this plane (angle 90 deg): z = z0 + pitch (1/4 + k + j/n).
-  const double z0 = 1e-3, z1 = s.length - 1e-3 - s.flight_width;
+  // Flights cut by this plane (angle 90 deg): z = z0 + pitch (1/4 + k + j/n). The swept
+  // screw's flights stop 1 mm before its ends, a lofted screw's run to them (FeedZoneCad.cpp).
+  const double end_gap = params::screw_flight_end_gap(spec);
+  const double z0 = end_gap, z1 = s.length - end_gap - s.flight_width;
   for (int j = 0; j < s.flights; ++j) {
     for (int k = -1;; ++k) {
       const double z = z0 + s.pitch * (0.25 + k + double(j) / s.flights);
       if (z > z1) break;
       if (z < z0) continue;
+      const double r_root = std::min(root_at(z), root_at(z + s.flight_width));
       svg.rect(X(z), Y(r_tip), s.flight_width * scale, (r_tip - r_root) * scale + 0.5, kScrew);
     }
   }
@@ -148,9 +155,13 @@ std::string half_section_svg(const params::FeedZoneSpec& spec, const std::string
   horizontal(0, length, 1, fmt::format("barrel {} mm; screw {} mm", mm(length), mm(s.length)));
   const double z_pitch = z0 + s.pitch * 1.25;
   if (z_pitch + s.pitch < z1) horizontal(z_pitch, z_pitch + s.pitch, 2, fmt::format("pitch {}", mm(s.pitch)));
+  const std::string root_text = params::screw_has_conical_root(spec)
+                                    ? fmt::format("root {} mm under the filling zone, conical to {} mm",
+                                                  mm(2 * root_at(0)), mm(params::screw_root_diameter(spec)))
+                                    : fmt::format("root {} mm", mm(params::screw_root_diameter(spec)));
   svg.text(X(length) - 4, axis_y + 88,
-           fmt::format("screw: {} flight(s), root {} mm, tip {} mm (clearance {} mm), land {} mm", s.flights,
-                       mm(2 * r_root), mm(2 * r_tip), mm(s.clearance), mm(s.flight_width)),
+           fmt::format("screw: {} flight(s), {}, tip {} mm (clearance {} mm), land {} mm", s.flights, root_text,
+                       mm(2 * r_tip), mm(s.clearance), mm(s.flight_width)),
            kSmall, "end");
   if (z_cone > z_fill) {
     svg.text(X(z_fill) + 6, Y(r_fill) + 16,

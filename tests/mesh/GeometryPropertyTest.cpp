@@ -56,6 +56,20 @@ std::vector<Case> corner_cases() {
   });
   add("one_groove", [](auto& s) { s.barrel.grooves.count = 1; });
   add("two_flights", [](auto& s) { s.screw.flights = 2; });
+  add("three_flights", [](auto& s) { s.screw.flights = 3; });
+  add("six_flights", [](auto& s) { s.screw.flights = 6; });
+  add("conical_root", [](auto& s) { s.screw.filling_extra_depth = 2e-3; });
+  add("conical_root_two_flights_65_phi5", [](auto& s) {
+    s.barrel.d_z_max = 65e-3;
+    s.barrel.phi_z = 5 * kDeg;
+    s.screw.flights = 2;
+    s.screw.filling_extra_depth = 6e-3;
+  });
+  // A screw that ends inside the cone: the root's last kink is not on it.
+  add("conical_root_screw_ends_in_the_cone", [](auto& s) {
+    s.screw.filling_extra_depth = 3e-3;
+    s.screw.length = s.barrel.filling_length + 0.5 * params::cone_length(s.barrel);
+  });
   // Grooves that run out at the outlet: the barrel ends exactly where they do.
   params::FeedZoneSpec to_outlet;
   to_outlet.barrel.length = params::groove_end(to_outlet.barrel);
@@ -98,6 +112,10 @@ std::vector<Case> random_cases(int count) {
     s.mesh.max_size = u(5, 9) * 1e-3;
     s = shorter(s);
     w.length = s.barrel.length - u(0, 10) * 1e-3;
+    // Drawn last, so that the dimensions above stay those of the earlier single-flight cases.
+    s.screw.flights = i(1, 3);
+    const double room = b.d / 2 - s.screw.flight_depth - 0.1 * b.d;  // params/Validate.cpp
+    if (u(0, 1) < 0.5 && b.d_z_max > b.d + 1e-3) s.screw.filling_extra_depth = u(0.2, 0.9) * std::min(room, 4e-3);
     cases.push_back({"random_seed_" + std::to_string(seed), s});
   }
   return cases;
@@ -136,9 +154,9 @@ TEST_P(FeedZoneMeshes, AreClosedCleanAndMatchTheCadAndTheClosedForm) {
     }
     if (m.name == "screw") {
       EXPECT_NEAR(*m.volume / geometry::screw_volume(spec), 1.0, mesh::kVolumeTolerance);
-      // Two flights are built in metres (geometry/FeedZoneCad.cpp), where the helical sweep's
-      // approximation tolerance is 0.01 mm at the part's scale; 3 % of the smallest clearance.
-      const double tip_tolerance = spec.screw.flights == 1 ? 1e-9 : 2e-5;
+      // A lofted screw's tip surface is a spline through the sections' arcs (geometry/
+      // FeedZoneCad.cpp); 0.02 mm is 10 % of the smallest clearance.
+      const double tip_tolerance = params::screw_is_swept(spec) ? 1e-9 : 2e-5;
       EXPECT_LE(m.bbox_max[0], params::screw_tip_diameter(spec) / 2 + tip_tolerance);
     }
   }

@@ -56,15 +56,35 @@ TEST(ClosedForm, BarrelIsTubeMinusBore) {
               1e-12);
 }
 
-TEST(ClosedForm, ScrewIsTheRootPlusOneSweptVolumePerFlight) {
-  params::FeedZoneSpec spec;
-  const double r_root = 0.0125;
+TEST(ClosedForm, TheSweptScrewIsTheRootPlusTheFlightsSweep) {
+  params::FeedZoneSpec spec;  // one flight from 1 mm to L - 1 mm - w
+  const double r_root = 0.0125, r_tip = 0.0172;
   const double core = pi * r_root * r_root * spec.screw.length;
-  EXPECT_GT(geometry::screw_volume(spec), core);
-  spec.screw.flights = 2;  // the closed form already covers multi-flighted screws
-  const double two = geometry::screw_volume(spec);
-  spec.screw.flights = 1;
-  EXPECT_NEAR(two - geometry::screw_volume(spec), geometry::screw_volume(spec) - core, 1e-15);
+  const double turns = (spec.screw.length - 2e-3 - spec.screw.flight_width) / spec.screw.pitch;
+  EXPECT_NEAR(geometry::screw_volume(spec) - core,
+              pi * turns * spec.screw.flight_width * (r_tip * r_tip - r_root * r_root), 1e-15);
+}
+
+TEST(ClosedForm, LoftedFlightsFillTheirShareOfTheAnnulus) {
+  params::FeedZoneSpec spec;
+  const double r_root = 0.0125, r_tip = 0.0172, length = spec.screw.length;
+  const double core = pi * r_root * r_root * length, annulus = pi * (r_tip * r_tip - r_root * r_root) * length;
+  const double share = spec.screw.flight_width / spec.screw.pitch;
+  for (int n : {2, 3, 6}) {
+    spec.screw.flights = n;
+    EXPECT_NEAR(geometry::screw_volume(spec), core + n * share * annulus, 1e-15) << n;
+  }
+}
+
+TEST(ClosedForm, AConicalRootIsTwoCylindersAndAFrustum) {
+  params::FeedZoneSpec spec;
+  spec.screw.filling_extra_depth = 2e-3;  // root radius 10.5 mm under the filling zone, 12.5 mm after the cone
+  const double a = 0.0105, b = 0.0125, r_tip = 0.0172, length = spec.screw.length;
+  const double z_fill = spec.barrel.filling_length, z_cone = params::cone_end(spec.barrel);
+  const double root =
+      pi * (a * a * z_fill + (z_cone - z_fill) * (a * a + a * b + b * b) / 3 + b * b * (length - z_cone));
+  const double share = spec.screw.flight_width / spec.screw.pitch;
+  EXPECT_NEAR(geometry::screw_volume(spec), root + share * (pi * r_tip * r_tip * length - root), 1e-15);
 }
 
 }  // namespace

@@ -181,6 +181,13 @@ TEST(Conveying, AnalysisFindsTheSteadyRateAfterTheStartUp) {
   const auto leaky = analyse(leaky_folder, r);
   EXPECT_EQ(leaky.status, Status::lost_atoms);
   EXPECT_NE(leaky.reason.find("through the walls"), std::string::npos) << leaky.reason;
+  EXPECT_EQ(leaky.reason.find("stopped early"), std::string::npos) << leaky.reason;
+  // 40 lost per 100 out from the start: beyond rescue, whatever the window.
+  const auto runaway_folder = series_folder("runaway", x, r, true, 40.0);
+  const auto runaway = analyse(runaway_folder, r);
+  EXPECT_EQ(runaway.status, Status::lost_atoms);
+  EXPECT_NE(runaway.reason.find("so the run stopped early"), std::string::npos) << runaway.reason;
+  fs::remove_all(runaway_folder);
   fs::remove_all(folder);
   fs::remove_all(old_folder);
   fs::remove_all(leaky_folder);

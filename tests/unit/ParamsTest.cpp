@@ -125,9 +125,48 @@ INSTANTIATE_TEST_SUITE_P(
                       BadValue{"barrel.length_mm", 100, "= 100: must be > 122.53"},
                       BadValue{"hopper.opening_width_mm", 50, "= 50: must be < barrel.d_z_max_mm (50 mm)"},
                       BadValue{"mesh.points_per_circle", 20, "= 20: must be between 36 and 360"},
-                      BadValue{"screw.flights", 0, "= 0: must be 1 or 2"},
-                      BadValue{"screw.flights", 3, "= 3: must be 1 or 2"},
+                      BadValue{"screw.flights", 0, "= 0: must be between 1 and 6"},
+                      BadValue{"screw.flights", 7, "= 7: must be between 1 and 6"},
+                      BadValue{"screw.filling_extra_depth_mm", -1, "= -1: must be a finite length >= 0 mm"},
+                      BadValue{"screw.filling_extra_depth_mm", 9,
+                               "= 9: must be < 9 mm: the root under the filling zone keeps a diameter of at least "
+                               "0.2 x barrel.d_mm"},
                       BadValue{"barrel.grooves.width_mm", 35, "= 35: must be < 35 mm"}));
+
+TEST(Params, AConicalRootNeedsACone) {
+  params::FeedZoneSpec spec;
+  spec.screw.filling_extra_depth = 2e-3;
+  EXPECT_TRUE(params::validate(spec).empty());
+  spec.barrel.d_z_max = spec.barrel.d;
+  const auto issues = params::validate(spec);
+  ASSERT_EQ(issues.size(), 1u);
+  EXPECT_EQ(issues.front().where, "screw.filling_extra_depth_mm");
+  EXPECT_NE(issues.front().to_string().find("= 2: must be 0 when barrel.d_z_max_mm = barrel.d_mm"), std::string::npos)
+      << issues.front().to_string();
+}
+
+TEST(Params, TheConicalRootIsDumpedOnlyWhenSet) {
+  params::Study study;
+  EXPECT_EQ(params::dump_study(study).find("filling_extra_depth_mm"), std::string::npos);
+  study.geometry.screw.filling_extra_depth = 2e-3;
+  const std::string text = params::dump_study(study);
+  EXPECT_NE(text.find("filling_extra_depth_mm = 2\n"), std::string::npos) << text;
+  const auto again = params::load_study(write_temp("conical-root.toml", text));
+  EXPECT_NEAR(again.geometry.screw.filling_extra_depth, 2e-3, 1e-15);
+}
+
+TEST(Params, TheRootIsConicalUnderTheCone) {
+  params::FeedZoneSpec spec;
+  spec.screw.filling_extra_depth = 2e-3;  // root 21 mm under the filling zone, 25 mm after the cone
+  EXPECT_NEAR(params::screw_root_diameter_at(spec, 0.0), 21e-3, 1e-15);
+  EXPECT_NEAR(params::screw_root_diameter_at(spec, spec.barrel.filling_length), 21e-3, 1e-15);
+  const double middle = 0.5 * (spec.barrel.filling_length + params::cone_end(spec.barrel));
+  EXPECT_NEAR(params::screw_root_diameter_at(spec, middle), 23e-3, 1e-12);
+  EXPECT_NEAR(params::screw_root_diameter_at(spec, params::cone_end(spec.barrel)), 25e-3, 1e-15);
+  EXPECT_NEAR(params::screw_root_diameter_at(spec, spec.screw.length), 25e-3, 1e-15);
+  EXPECT_FALSE(params::screw_is_swept(spec));
+  EXPECT_EQ(params::screw_flight_end_gap(spec), 0.0);
+}
 
 TEST(Params, OneBadValueGivesOneMessage) {
   params::FeedZoneSpec spec;
