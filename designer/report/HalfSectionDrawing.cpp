@@ -63,7 +63,8 @@ std::string half_section_svg(const params::FeedZoneSpec& spec, const std::string
   root.push_back({X(0), Y(0)});
   root.push_back({X(0), Y(root_at(0))});
   for (double kink : {z_fill, z_cone}) {  // a conical root bends where the barrel's cone does
-    if (kink > 0 && kink < s.length) root.push_back({X(kink), Y(root_at(kink))});
+    if (params::screw_has_conical_root(spec) && kink > 0 && kink < s.length)
+      root.push_back({X(kink), Y(root_at(kink))});
   }
   root.push_back({X(s.length), Y(root_at(s.length))});
   root.push_back({X(s.length), Y(0)});

@@ -43,6 +43,9 @@ expect pitch 2 "screw.pitch_mm = 3: must be > screw.flight_width_mm x screw.flig
   export --set screw.pitch_mm=3 --out "$out"
 expect flight_depth 2 "screw.flight_depth_mm = 17.5: must be < barrel.d_mm / 2 \(17.5 mm\)" -- \
   export --set screw.flight_depth_mm=17.5 --out "$out"
+expect conical_root 2 "screw.filling_extra_depth_mm = 9: must be < 9 mm: the root under the filling zone" -- \
+  export --set screw.filling_extra_depth_mm=9 --out "$out"
+expect flights 2 "screw.flights = 7: must be between 1 and 6" -- export --set screw.flights=7 --out "$out"
 expect negative_length 2 "hopper.height_mm = -5: must be a finite length > 0 mm" -- export --set hopper.height_mm=-5 --out "$out"
 expect zero_length 2 "barrel.filling_length_mm = 0: must be a finite length > 0 mm" -- \
   export --set barrel.filling_length_mm=0 --out "$out"
