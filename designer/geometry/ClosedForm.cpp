@@ -66,12 +66,9 @@ double screw_volume(const params::FeedZoneSpec& spec) {
     return pi * r_root * r_root * screw.length +
            screw.flights * pi * turns * screw.flight_width * (r_tip * r_tip - r_root * r_root);
   }
-  // The root of revolution: frusta between the kinks (filling-zone end, cone end) that lie
-  // on the screw.
+  // The root of revolution: frusta between the kinks of a conical root (one cylinder without).
   std::vector<double> z = {0.0};
-  for (double kink : {spec.barrel.filling_length, params::cone_end(spec.barrel)}) {
-    if (kink > z.back() && kink < screw.length) z.push_back(kink);
-  }
+  for (double kink : params::screw_root_kinks(spec)) z.push_back(kink);
   z.push_back(screw.length);
   double root = 0;
   for (size_t i = 0; i + 1 < z.size(); ++i) {

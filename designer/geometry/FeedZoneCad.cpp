@@ -381,11 +381,7 @@ int lofted_screw(const params::FeedZoneSpec& spec, double limit, const core::Ope
 
   // Zone boundaries: the root's kinks lie on sections, so each loft is smooth.
   std::vector<double> bounds = {0};
-  for (double z : {spec.barrel.filling_length, params::cone_end(spec.barrel)}) {
-    if (params::screw_has_conical_root(spec) && z * kMm > bounds.back() + 1e-6 && z * kMm < length - 1e-6) {
-      bounds.push_back(z * kMm);
-    }
-  }
+  for (double z : params::screw_root_kinks(spec)) bounds.push_back(z * kMm);
   bounds.push_back(length);
 
   const auto section = [&](double z) {

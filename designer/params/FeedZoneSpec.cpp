@@ -40,6 +40,17 @@ double screw_root_diameter_at(const FeedZoneSpec& spec, double z) {
   return filling + (nominal - filling) * (z - z_fill) / (z_cone - z_fill);
 }
 
+std::vector<double> screw_root_kinks(const FeedZoneSpec& spec) {
+  std::vector<double> kinks;
+  if (!screw_has_conical_root(spec)) return kinks;
+  constexpr double kApart = 1e-9;  // m: closer kinks or ends would make zero-length zones
+  for (double z : {spec.barrel.filling_length, cone_end(spec.barrel)}) {
+    const double previous = kinks.empty() ? 0.0 : kinks.back();
+    if (z > previous + kApart && z < spec.screw.length - kApart) kinks.push_back(z);
+  }
+  return kinks;
+}
+
 bool screw_is_swept(const FeedZoneSpec& spec) {
   return spec.screw.flights == 1 && !screw_has_conical_root(spec);
 }

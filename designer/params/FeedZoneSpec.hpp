@@ -7,6 +7,7 @@
 // barrel's closed back wall; y points up (gravity is -y); the hopper sits on +y.
 
 #include <numbers>
+#include <vector>
 
 namespace designer::params {
 
@@ -80,6 +81,9 @@ struct FeedZoneSpec {
 [[nodiscard]] double screw_root_diameter_at(const FeedZoneSpec& spec, double z);
 /// true if the root is conical under the cone (screw.filling_extra_depth_mm > 0).
 [[nodiscard]] bool screw_has_conical_root(const FeedZoneSpec& spec);
+/// m, z of the conical root's kinks (end of the filling zone, end of the cone) that lie inside
+/// the screw, ascending; none for a cylindrical root. Between them the root is linear in z.
+[[nodiscard]] std::vector<double> screw_root_kinks(const FeedZoneSpec& spec);
 /// true for one flight on a cylindrical root, which the CAD model sweeps along a helix and
 /// fuses with the root; every other screw is lofted from transverse sections
 /// (geometry/FeedZoneCad.cpp).

@@ -62,10 +62,7 @@ std::string half_section_svg(const params::FeedZoneSpec& spec, const std::string
   std::vector<std::pair<double, double>> root;
   root.push_back({X(0), Y(0)});
   root.push_back({X(0), Y(root_at(0))});
-  for (double kink : {z_fill, z_cone}) {  // a conical root bends where the barrel's cone does
-    if (params::screw_has_conical_root(spec) && kink > 0 && kink < s.length)
-      root.push_back({X(kink), Y(root_at(kink))});
-  }
+  for (double kink : params::screw_root_kinks(spec)) root.push_back({X(kink), Y(root_at(kink))});
   root.push_back({X(s.length), Y(root_at(s.length))});
   root.push_back({X(s.length), Y(0)});
   svg.polyline(root, kScrew, true);

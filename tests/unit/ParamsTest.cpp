@@ -166,6 +166,12 @@ TEST(Params, TheRootIsConicalUnderTheCone) {
   EXPECT_NEAR(params::screw_root_diameter_at(spec, spec.screw.length), 25e-3, 1e-15);
   EXPECT_FALSE(params::screw_is_swept(spec));
   EXPECT_EQ(params::screw_flight_end_gap(spec), 0.0);
+  EXPECT_EQ(params::screw_root_kinks(spec),
+            (std::vector<double>{spec.barrel.filling_length, params::cone_end(spec.barrel)}));
+  spec.screw.length = 0.1;  // ends inside the cone: only the filling zone's end is on the screw
+  EXPECT_EQ(params::screw_root_kinks(spec), (std::vector<double>{spec.barrel.filling_length}));
+  spec.screw.filling_extra_depth = 0;  // a cylindrical root has none
+  EXPECT_TRUE(params::screw_root_kinks(spec).empty());
 }
 
 TEST(Params, OneBadValueGivesOneMessage) {
