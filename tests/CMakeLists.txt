@@ -1,6 +1,7 @@
-# Test suite (CTest); run with `ctest --preset release`. The preset's 600 s limit is for the
-# fast tests; the real-engine tests (conveying, sweep, optimize, slurm) take up to 10 min each
-# on 2 cores and have their own limit.
+# Test suite (CTest); run with `ctest --preset release`; `-L fast` runs only the fast tests
+# (unit, mesh-property, CLI and bad-input, format). The preset's 600 s limit is for the fast
+# tests; the real-engine tests (conveying, sweep, optimize, slurm) take up to 10 min each on
+# 2 cores and have their own limit.
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
@@ -14,17 +15,22 @@ target_link_libraries(designer_unit_tests PRIVATE designer::params designer::geo
                                                   designer::optimize designer::calibrate designer::metrics designer::conveying designer::study designer::jobs designer::report designer::estimate
                                                   GTest::gtest_main)
 target_compile_definitions(designer_unit_tests PRIVATE DESIGNER_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-gtest_discover_tests(designer_unit_tests TEST_PREFIX "unit.")
+# One process for all unit tests: a process of this binary takes 0.18 s to start (it loads
+# OCC, gmsh and CGAL's dependencies), which, per test, was 24 s of the fast tests' CPU time.
+# --gtest_brief prints only the failures.
+add_test(NAME unit COMMAND designer_unit_tests --gtest_brief=1)
+set_tests_properties(unit PROPERTIES LABELS fast)
 
 # Mesh-property tests: real gmsh/OCC geometry, real CGAL checks, seeded random designs.
 add_executable(designer_geometry_tests mesh/GeometryPropertyTest.cpp)
 target_link_libraries(designer_geometry_tests PRIVATE designer::params designer::geometry designer::mesh
                                                       GTest::gtest_main)
-gtest_discover_tests(designer_geometry_tests TEST_PREFIX "geometry." DISCOVERY_TIMEOUT 60)
+gtest_discover_tests(designer_geometry_tests TEST_PREFIX "geometry." DISCOVERY_TIMEOUT 60 PROPERTIES LABELS fast)
 
 # CLI tests: the real executable, exit codes, messages, files.
 add_test(NAME cli COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/cli_test.sh $<TARGET_FILE:designer>
                           ${PROJECT_SOURCE_DIR})
+set_tests_properties(cli PROPERTIES LABELS fast)
 
 # Our contact model in the real engine against the reference law.
 add_executable(designer_engine_tests engine/EngineVsReferenceTest.cpp)
@@ -40,6 +46,7 @@ add_test(NAME engine COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/engine/engine_test.sh $
 
 # Style: clang-format must leave every source unchanged.
 add_test(NAME format COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/check_format.sh ${PROJECT_SOURCE_DIR})
+set_tests_properties(format PROPERTIES LABELS fast)
 
 # Calibration with the real engine at smoke fidelity, and the runner's failure handling.
 add_test(NAME calibrate COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/calibrate/calibrate_test.sh $<TARGET_FILE:designer>

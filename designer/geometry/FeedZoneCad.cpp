@@ -27,9 +27,14 @@ constexpr double kFlatTol = 1e-6;  // mm: a face is planar at a coordinate withi
 // the closed form (32: 1e-4, 16: 8e-4) while the flight/root fuse, the slowest CAD step,
 // takes ~40 % less time than at 32.
 constexpr int kHelixPointsPerTurn = 24;
+// Sections per loft of a lofted screw (lofted_screw): four turns.
+constexpr int kSectionsPerLoft = 4 * kHelixPointsPerTurn;
 /// Relative tolerance of the screw's OCC volume against its closed form: the helix is a
 /// spline and the flight's flanks are swept from it (seen up to 2e-3 on small screws).
 constexpr double kScrewVolumeTolerance = 5e-3;
+/// The swept screw's helix is refined (swept_screw) until its OCC volume is this close to
+/// the closed form.
+constexpr double kSweptVolumeMatch = 1e-3;
 /// Height of the DEM hopper walls' vertical feed column above the funnel's top, mm: holds the
 /// insertion volume (3.5 largest particle radii above the insertion face; checked by the
 /// conveying case writer) of every shipped material, spheres and superquadrics.
@@ -323,9 +328,10 @@ PartOutput build_barrel_and_hopper(const params::FeedZoneSpec& spec, const CadOp
 
 // One flight on a cylindrical root (the default): the flight's axial profile swept along a
 // helix with the Frenet trihedron, the only one that keeps a helical sweep exact
-// (docs/geometry.md), fused with the root cylinder. Its meshes, and the runs cached by them,
-// stay what they were before the lofted screw came.
-int swept_screw(const params::FeedZoneSpec& spec, double limit, const core::OperationLog& log) {
+// (docs/geometry.md), fused with the root cylinder. The helix is a spline through
+// `points_per_turn` points per turn.
+int swept_screw_with(const params::FeedZoneSpec& spec, int points_per_turn, double limit,
+                     const core::OperationLog& log) {
   const auto& screw = spec.screw;
   const double r_root = params::screw_root_diameter(spec) / 2 * kMm;
   const double r_tip = params::screw_tip_diameter(spec) / 2 * kMm;
@@ -337,7 +343,7 @@ int swept_screw(const params::FeedZoneSpec& spec, double limit, const core::Oper
   const double gap = params::screw_flight_end_gap(spec) * kMm;
   const double z0 = gap, z1 = length - gap - width;
   const double turns = (z1 - z0) / pitch;
-  const int points = std::max(8, static_cast<int>(std::ceil(turns * kHelixPointsPerTurn)));
+  const int points = std::max(8, static_cast<int>(std::ceil(turns * points_per_turn)));
   std::vector<int> helix;
   for (int i = 0; i <= points; ++i) {
     const double angle = 2 * pi * turns * i / points;
@@ -362,13 +368,30 @@ int swept_screw(const params::FeedZoneSpec& spec, double limit, const core::Oper
   });
 }
 
-// Several flights, or a conical root: a loft through transverse sections, sewn from one
-// loft per zone of the root (filling zone, cone, nominal bore). Fusing helical flights with
-// a root hangs or fails in OCC 7.6 for most of these screws (docs/geometry.md); the loft
-// has no boolean at all. Each section is the root's circle at that z with the flights'
-// lands on it: flight k covers the angles [a_k - land, a_k], a_k = 2 pi (z / lead + k / n),
-// so every section is the one before it turned about the axis, with the local root radius.
-// The flights run to both ends of the screw.
+// The swept screw with its helix refined until the solid's OCC volume agrees with the
+// closed form within kSweptVolumeMatch. The sweep along a spline helix is erratic: on a deep
+// flight with a long lead (D 44 mm, depth 13 mm, pitch 46.5 mm) 24 points per turn gave
+// +3.9e-3, 32 gave +7.7e-3, 48 gave -3.6e-4, and the mesh then missed the CAD volume by
+// 0.8 %. The default screw stays at 24 points (-2.7e-4), so its meshes and the runs cached
+// by them stay what they were.
+int swept_screw(const params::FeedZoneSpec& spec, double limit, const core::OperationLog& log) {
+  const double closed_form = geometry::screw_volume(spec) / kMm3;
+  for (int points_per_turn = kHelixPointsPerTurn;; points_per_turn *= 2) {
+    const int volume = swept_screw_with(spec, points_per_turn, limit, log);
+    occ::synchronize();
+    const double deviation = std::abs(occ_volume(volume) / closed_form - 1);
+    if (deviation <= kSweptVolumeMatch || points_per_turn >= 8 * kHelixPointsPerTurn) return volume;
+    occ::remove({{3, volume}}, true);
+  }
+}
+
+// Several flights, or a conical root: a loft through transverse sections, sewn from lofts
+// of at most four turns within each zone of the root (filling zone, cone, nominal bore).
+// Fusing helical flights with a root hangs or fails in OCC 7.6 for most of these screws
+// (docs/geometry.md); the loft has no boolean at all. Each section is the root's circle at
+// that z with the flights' lands on it: flight k covers the angles [a_k - land, a_k],
+// a_k = 2 pi (z / lead + k / n), so every section is the one before it turned about the
+// axis, with the local root radius. The flights run to both ends of the screw.
 int lofted_screw(const params::FeedZoneSpec& spec, double limit, const core::OperationLog& log) {
   const auto& screw = spec.screw;
   const int n = screw.flights;
@@ -420,10 +443,19 @@ int lofted_screw(const params::FeedZoneSpec& spec, double limit, const core::Ope
       const int steps = std::max(2, static_cast<int>(std::ceil((z1 - z0) / lead * kHelixPointsPerTurn)));
       std::vector<int> wires;
       for (int i = 0; i <= steps; ++i) wires.push_back(section(z0 + (z1 - z0) * i / steps));
-      vectorpair lateral;
-      occ::addThruSections(wires, lateral, -1, false, false);
-      for (const auto& [dim, tag] : lateral) {
-        if (dim == 2) faces.push_back(tag);
+      // Lofts of at most four turns, in equal pieces: a loft through a long zone's sections
+      // has B-spline faces with hundreds of poles, which OCC builds and gmsh meshes slowly
+      // (three flights on the default screw: loft 3.5 s + volume 0.24 s + mesh 3.2 s, against
+      // 1.1 + 0.7 + 1.7 s in four-turn lofts). Every loft adds to OCC's volume integration
+      // (two-turn lofts: 0.7 + 1.5 + 1.5 s), and lofts of a few sections approximate worse.
+      const int pieces = (steps + kSectionsPerLoft - 1) / kSectionsPerLoft;
+      for (int piece = 0; piece < pieces; ++piece) {
+        const auto first = wires.begin() + steps * piece / pieces, last = wires.begin() + steps * (piece + 1) / pieces;
+        vectorpair lateral;
+        occ::addThruSections(std::vector<int>(first, last + 1), lateral, -1, false, false);
+        for (const auto& [dim, tag] : lateral) {
+          if (dim == 2) faces.push_back(tag);
+        }
       }
       if (zone == 0) start_cap = occ::addPlaneSurface({wires.front()});
       if (zone + 2 == bounds.size()) end_cap = occ::addPlaneSurface({wires.back()});
@@ -445,7 +477,8 @@ PartOutput build_screw(const params::FeedZoneSpec& spec, const CadOptions& optio
       params::screw_is_swept(spec) ? swept_screw(spec, limit, log) : lofted_screw(spec, limit, log);
   occ::synchronize();
   keep_only_volumes({screw_volume});
-  const double volume = occ_volume(screw_volume) * kMm3;
+  const double volume =
+      log.run("screw volume (OCC mass properties)", limit, [&] { return occ_volume(screw_volume) * kMm3; });
   if (!options.step_dir.empty()) {
     log.run("write screw.step", limit, [&] { write_step(options.step_dir / "screw.step", "screw"); });
   }

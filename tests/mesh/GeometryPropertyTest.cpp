@@ -13,6 +13,7 @@
 #include "designer/geometry/ClosedForm.hpp"
 #include "designer/geometry/FeedZoneExport.hpp"
 #include "designer/mesh/MeshFiles.hpp"
+#include "designer/params/Study.hpp"
 #include "designer/params/Validate.hpp"
 
 namespace {
@@ -24,12 +25,17 @@ constexpr double kDeg = std::numbers::pi / 180;
 struct Case {
   std::string name;
   params::FeedZoneSpec spec;
+  bool step = true;  ///< also write and check the STEP files (corner cases; random ones check meshes)
 };
 
 params::FeedZoneSpec shorter(params::FeedZoneSpec spec) {
-  // Keep the tests fast: just enough nominal bore after the grooves.
-  spec.barrel.length = params::groove_end(spec.barrel) + 20e-3;
-  spec.screw.length = spec.barrel.length;
+  // Keep the tests fast: grooves that run 30 mm at most into the nominal bore (a groove's
+  // run-out is the same at 30 mm as at 3 D) and just enough nominal bore after them. The
+  // screw is what costs, and it costs by its length.
+  auto& grooves = spec.barrel.grooves;
+  grooves.length_beyond_cone = std::min(grooves.length_beyond_cone, 30e-3);
+  spec.barrel.length = params::groove_end(spec.barrel) + 10e-3;
+  spec.screw.length = std::min(spec.screw.length, spec.barrel.length);  // a shorter screw stays shorter
   return spec;
 }
 
@@ -40,25 +46,51 @@ std::vector<Case> corner_cases() {
     edit(spec);
     cases.push_back({std::move(name), shorter(spec)});
   };
+  // The corners (smallest and largest D_Z,max, phi_Z 5 and 15 deg, no and many
+  // grooves) and ours (the standard feed zone, one groove, 2, 3 and 6 flights, conical
+  // roots), paired so that each case costs one build: the screw's variants ride on barrels.
   add("default", [](auto&) {});
   add("smallest_dz_max_no_cone", [](auto& s) { s.barrel.d_z_max = s.barrel.d; });
-  add("standard_feed_zone_38", [](auto& s) { s.barrel.d_z_max = 38e-3; });
+  add("standard_feed_zone_38_three_flights", [](auto& s) {
+    s.barrel.d_z_max = 38e-3;
+    s.screw.flights = 3;
+  });
   add("largest_dz_max_65_phi5", [](auto& s) {
     s.barrel.d_z_max = 65e-3;
     s.barrel.phi_z = 5 * kDeg;
   });
-  add("phi_5", [](auto& s) { s.barrel.phi_z = 5 * kDeg; });
-  add("phi_15", [](auto& s) { s.barrel.phi_z = 15 * kDeg; });
-  add("no_grooves", [](auto& s) { s.barrel.grooves.count = 0; });
+  add("phi_15_two_flights", [](auto& s) {
+    s.barrel.phi_z = 15 * kDeg;
+    s.screw.flights = 2;
+  });
+  add("no_grooves_conical_root", [](auto& s) {
+    s.barrel.grooves.count = 0;
+    s.screw.filling_extra_depth = 2e-3;
+  });
   add("many_grooves", [](auto& s) {
     s.barrel.grooves.count = 24;
     s.barrel.grooves.width = 3e-3;
   });
-  add("one_groove", [](auto& s) { s.barrel.grooves.count = 1; });
-  add("two_flights", [](auto& s) { s.screw.flights = 2; });
-  add("three_flights", [](auto& s) { s.screw.flights = 3; });
-  add("six_flights", [](auto& s) { s.screw.flights = 6; });
-  add("conical_root", [](auto& s) { s.screw.filling_extra_depth = 2e-3; });
+  add("one_groove_six_flights", [](auto& s) {
+    s.barrel.grooves.count = 1;
+    s.screw.flights = 6;
+  });
+  // A deep flight with a long lead, where a 24-point helix sweeps a solid whose OCC volume is
+  // 0.4 % off and the mesh misses it by 0.8 % (random seed 6 found it): the helix is refined.
+  // A deep flight with a long lead, where a 24-point helix sweeps a solid whose OCC volume is
+  // 0.4 % off and whose mesh then misses it by 0.8 % (random seed 6 found it; the sweep's
+  // error is erratic, so the screw's numbers are its own): the helix is refined.
+  add("deep_flight_long_lead", [](auto& s) {
+    s.barrel.d = 43.94952152805803e-3;
+    s.barrel.phi_z = 5.6425460749800065 * kDeg;
+    s.barrel.filling_length = 51.10328211943873e-3;
+    s.hopper.opening_length = 43e-3;
+    s.screw.pitch = 46.50483620851933e-3;
+    s.screw.flight_depth = 13.085292066693922e-3;
+    s.screw.flight_width = 4.957256741585676e-3;
+    s.screw.clearance = 0.3652803739973368e-3;
+    s.screw.length = 101.36610967995755e-3;
+  });
   add("conical_root_two_flights_65_phi5", [](auto& s) {
     s.barrel.d_z_max = 65e-3;
     s.barrel.phi_z = 5 * kDeg;
@@ -71,7 +103,7 @@ std::vector<Case> corner_cases() {
     s.screw.length = s.barrel.filling_length + 0.5 * params::cone_length(s.barrel);
   });
   // Grooves that run out at the outlet: the barrel ends exactly where they do.
-  params::FeedZoneSpec to_outlet;
+  params::FeedZoneSpec to_outlet = shorter(params::FeedZoneSpec{});
   to_outlet.barrel.length = params::groove_end(to_outlet.barrel);
   to_outlet.screw.length = to_outlet.barrel.length;
   cases.push_back({"grooves_to_the_outlet", to_outlet});
@@ -89,14 +121,14 @@ std::vector<Case> random_cases(int count) {
     b.d = u(25, 45) * 1e-3;
     b.d_z_max = b.d + u(0, 30) * 1e-3;
     b.phi_z = u(5, 15) * kDeg;
-    b.filling_length = u(50, 100) * 1e-3;
+    b.filling_length = u(40, 70) * 1e-3;
     b.wall_thickness = u(10, 20) * 1e-3;
     b.grooves.count = i(0, 12);
     if (b.grooves.count > 0) {
       const double share = b.d * std::sin(std::numbers::pi / b.grooves.count);
       b.grooves.width = u(2e-3, std::min(5e-3, 0.8 * share));
       b.grooves.depth = u(1e-3, 4e-3);
-      b.grooves.length_beyond_cone = u(20, 100) * 1e-3;
+      b.grooves.length_beyond_cone = u(10, 30) * 1e-3;
     }
     auto& h = s.hopper;
     h.opening_length = u(30e-3, b.filling_length);
@@ -112,11 +144,12 @@ std::vector<Case> random_cases(int count) {
     s.mesh.max_size = u(5, 9) * 1e-3;
     s = shorter(s);
     w.length = s.barrel.length - u(0, 10) * 1e-3;
-    // Drawn last, so that the dimensions above stay those of the earlier single-flight cases.
-    s.screw.flights = i(1, 3);
+    // Half of the screws are the default kind (one flight, swept), the others have 2 or 3
+    // flights; a third of them have a conical root.
+    s.screw.flights = u(0, 1) < 0.5 ? 1 : i(2, 3);
     const double room = b.d / 2 - s.screw.flight_depth - 0.1 * b.d;  // params/Validate.cpp
-    if (u(0, 1) < 0.5 && b.d_z_max > b.d + 1e-3) s.screw.filling_extra_depth = u(0.2, 0.9) * std::min(room, 4e-3);
-    cases.push_back({"random_seed_" + std::to_string(seed), s});
+    if (u(0, 1) < 1.0 / 3 && b.d_z_max > b.d + 1e-3) s.screw.filling_extra_depth = u(0.2, 0.9) * std::min(room, 4e-3);
+    cases.push_back({"random_seed_" + std::to_string(seed), s, false});
   }
   return cases;
 }
@@ -129,12 +162,19 @@ class FeedZoneMeshes : public ::testing::TestWithParam<Case> {};
 
 TEST_P(FeedZoneMeshes, AreClosedCleanAndMatchTheCadAndTheClosedForm) {
   const auto& spec = GetParam().spec;
+  // A failure prints the case as a study file: `designer export --study` reproduces it.
+  params::Study study;
+  study.name = GetParam().name;
+  study.geometry = spec;
+  SCOPED_TRACE("the case as a study file:\n" + params::dump_study(study));
   ASSERT_TRUE(params::validate(spec).empty()) << params::validate(spec).front().to_string();
   const fs::path dir = fs::temp_directory_path() / ("designer-geometry-" + GetParam().name);
   fs::remove_all(dir);
   fs::create_directories(dir);
   geometry::ExportResult result;
-  ASSERT_NO_THROW(result = geometry::export_feed_zone(spec, {}, dir));
+  geometry::ExportOptions options;
+  options.step = GetParam().step;
+  ASSERT_NO_THROW(result = geometry::export_feed_zone(spec, options, dir));
 
   std::vector<std::string> names;
   for (const auto& m : result.meshes) {
@@ -176,7 +216,7 @@ TEST_P(FeedZoneMeshes, AreClosedCleanAndMatchTheCadAndTheClosedForm) {
     EXPECT_EQ(mesh::read_mesh(stl).triangles.size(), m.triangles) << m.name;
   }
   for (const char* part : {"barrel", "screw", "hopper"}) {
-    EXPECT_TRUE(fs::exists(dir / "cad" / (std::string(part) + ".step"))) << part;
+    EXPECT_EQ(fs::exists(dir / "cad" / (std::string(part) + ".step")), options.step) << part;
   }
   EXPECT_TRUE(fs::exists(dir / "mesh_report.json"));
   fs::remove_all(dir);
