@@ -76,8 +76,6 @@ std::vector<Case> corner_cases() {
     s.screw.flights = 6;
   });
   // A deep flight with a long lead, where a 24-point helix sweeps a solid whose OCC volume is
-  // 0.4 % off and the mesh misses it by 0.8 % (random seed 6 found it): the helix is refined.
-  // A deep flight with a long lead, where a 24-point helix sweeps a solid whose OCC volume is
   // 0.4 % off and whose mesh then misses it by 0.8 % (random seed 6 found it; the sweep's
   // error is erratic, so the screw's numbers are its own): the helix is refined.
   add("deep_flight_long_lead", [](auto& s) {
