@@ -25,7 +25,16 @@ set_tests_properties(unit PROPERTIES LABELS fast)
 add_executable(designer_geometry_tests mesh/GeometryPropertyTest.cpp)
 target_link_libraries(designer_geometry_tests PRIVATE designer::params designer::geometry designer::mesh
                                                       GTest::gtest_main)
-gtest_discover_tests(designer_geometry_tests TEST_PREFIX "geometry." DISCOVERY_TIMEOUT 60 PROPERTIES LABELS fast)
+# Eight CTest tests of four cases each (gtest's round-robin shards), not one per case: the
+# process start (0.18 s, as above) is then paid 8 times rather than 32. A failure names its case.
+set(geometry_shards 8)
+math(EXPR last_shard "${geometry_shards} - 1")
+foreach(shard RANGE ${last_shard})
+  math(EXPR number "${shard} + 1")
+  add_test(NAME geometry.shard_${number}_of_${geometry_shards} COMMAND designer_geometry_tests --gtest_brief=1)
+  set_tests_properties(geometry.shard_${number}_of_${geometry_shards} PROPERTIES LABELS fast ENVIRONMENT
+                       "GTEST_TOTAL_SHARDS=${geometry_shards};GTEST_SHARD_INDEX=${shard}")
+endforeach()
 
 # CLI tests: the real executable, exit codes, messages, files.
 add_test(NAME cli COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/cli_test.sh $<TARGET_FILE:designer>

@@ -156,9 +156,17 @@ int build_bore(const params::FeedZoneSpec& spec, const Dims& d, const CadOptions
     vectorpair envelope;
     if (d.has_cone()) envelope.push_back({3, occ::addCone(0, 0, d.l_fill, 0, 0, d.l_cone, d.r_fill + h, d.r + h)});
     envelope.push_back({3, occ::addCylinder(0, 0, d.z_cone_end, 0, 0, d.z_groove_end - d.z_cone_end, d.r + h)});
+    // The slabs start off the axis, between where neighbours would overlap and where the
+    // slab's inner face would leave the bore: 24 slabs that meet at the axis took OCC 3 s to
+    // fuse, 24 apart 0.04 s (the fuse with the bore then takes a little longer: 1 s more over
+    // the 32 property cases). Validation keeps w < D sin(180°/n), which keeps this window
+    // open; where it is too narrow to leave the booleans some room, the slabs meet.
+    const double apart = grooves.count <= 2 ? 0.0 : w / 2 / std::tan(pi / grooves.count);
+    const double inside = std::sqrt(d.r * d.r - w * w / 4);
+    const double x0 = inside - apart > 0.5 ? (apart + inside) / 2 : 0.0;
     vectorpair slabs;
     for (int i = 0; i < grooves.count; ++i) {
-      const int box = occ::addBox(0, -w / 2, d.l_fill, d.r_outer + 1, w, d.z_groove_end - d.l_fill);
+      const int box = occ::addBox(x0, -w / 2, d.l_fill, d.r_outer + 1 - x0, w, d.z_groove_end - d.l_fill);
       occ::rotate({{3, box}}, 0, 0, 0, 0, 0, 1, 2 * pi * i / grooves.count);
       slabs.push_back({3, box});
     }
@@ -173,8 +181,8 @@ int build_bore(const params::FeedZoneSpec& spec, const Dims& d, const CadOptions
       occ::intersect(envelope, slabs, out, map);
       return volumes_of(out);
     });
-    // The slabs meet at the axis, so the grooves come out as one star-shaped body (its
-    // core lies inside the bore); what matters is that something came out.
+    // One body per groove, or one star-shaped body when the slabs meet at the axis (its core
+    // lies inside the bore); what matters is that something came out.
     if (groove_bodies.empty()) throw core::DesignError("groove construction gave no solid");
     tools.insert(tools.end(), groove_bodies.begin(), groove_bodies.end());
   }

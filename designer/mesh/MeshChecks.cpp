@@ -232,9 +232,12 @@ MeshReport check(const TriangleMesh& mesh, const std::string& name, const MeshRe
       fmt::format("{} edges traversed twice in one direction", edges.misoriented));
   if (requirements.faces) {
     // A wall facing away from its particles would pull every touching particle through it.
+    // Measured against the area that faces either way: the radial side walls of many deep
+    // grooves face neither and can be most of a bore (64 grooves of 1.5 mm: 57 %).
     const FacingShares shares = facing_shares(mesh, *requirements.faces);
-    add("faces_particles", shares.away < 0.01 && shares.towards > 0.5,
-        fmt::format("{:.1f} % of the area faces the particles' axis, {:.1f} % away from it (at most 1 %)",
+    add("faces_particles", shares.towards > 0 && shares.away < 0.01 * (shares.towards + shares.away),
+        fmt::format("{:.1f} % of the area faces the particles' axis, {:.1f} % away from it (at most 1 % of the "
+                    "area that faces either way)",
                     100 * shares.towards, 100 * shares.away));
   }
   if (requirements.max_edge > 0) {

@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cstdlib>
 #include <filesystem>
 #include <numbers>
 #include <random>
@@ -67,9 +68,11 @@ std::vector<Case> corner_cases() {
     s.barrel.grooves.count = 0;
     s.screw.filling_extra_depth = 2e-3;
   });
+  // As many grooves as validation allows, with lands of 0.2 mm: slabs that met at the axis
+  // took OCC over 60 s to fuse here, and their side walls are most of the bore's area.
   add("many_grooves", [](auto& s) {
-    s.barrel.grooves.count = 24;
-    s.barrel.grooves.width = 3e-3;
+    s.barrel.grooves.count = 64;
+    s.barrel.grooves.width = 1.5e-3;
   });
   add("one_groove_six_flights", [](auto& s) {
     s.barrel.grooves.count = 1;
@@ -100,11 +103,13 @@ std::vector<Case> corner_cases() {
     s.screw.filling_extra_depth = 3e-3;
     s.screw.length = s.barrel.filling_length + 0.5 * params::cone_length(s.barrel);
   });
-  // Grooves that run out at the outlet: the barrel ends exactly where they do.
+  // Grooves that run out at the outlet: the barrel ends exactly where they do. They are as
+  // wide as leaves lands of 0.4 mm, too little room for the slabs to start off the axis.
   params::FeedZoneSpec to_outlet = shorter(params::FeedZoneSpec{});
+  to_outlet.barrel.grooves.width = 13e-3;
   to_outlet.barrel.length = params::groove_end(to_outlet.barrel);
   to_outlet.screw.length = to_outlet.barrel.length;
-  cases.push_back({"grooves_to_the_outlet", to_outlet});
+  cases.push_back({"wide_grooves_to_the_outlet", to_outlet});
   return cases;
 }
 
@@ -118,6 +123,7 @@ std::vector<Case> random_cases(int count) {
     auto& b = s.barrel;
     b.d = u(25, 45) * 1e-3;
     b.d_z_max = b.d + u(0, 30) * 1e-3;
+    if (b.d_z_max < b.d + 1e-3) b.d_z_max = b.d;  // a step under 0.5 mm is refused (params/Validate.cpp)
     b.phi_z = u(5, 15) * kDeg;
     b.filling_length = u(40, 70) * 1e-3;
     b.wall_thickness = u(10, 20) * 1e-3;
@@ -130,6 +136,7 @@ std::vector<Case> random_cases(int count) {
     }
     auto& h = s.hopper;
     h.opening_length = u(30e-3, b.filling_length);
+    if (h.opening_length > b.filling_length - 1e-3) h.opening_length = b.filling_length;  // as the cone's step
     h.opening_width = u(15e-3, std::min(40e-3, 0.8 * b.d_z_max));
     h.height = u(50, 120) * 1e-3;
     h.top_length = h.opening_length + u(20, 60) * 1e-3;
@@ -142,11 +149,15 @@ std::vector<Case> random_cases(int count) {
     s.mesh.max_size = u(5, 9) * 1e-3;
     s = shorter(s);
     w.length = s.barrel.length - u(0, 10) * 1e-3;
-    // Half of the screws are the default kind (one flight, swept), the others have 2 or 3
-    // flights; a third of them have a conical root.
-    s.screw.flights = u(0, 1) < 0.5 ? 1 : i(2, 3);
-    const double room = b.d / 2 - s.screw.flight_depth - 0.1 * b.d;  // params/Validate.cpp
-    if (u(0, 1) < 1.0 / 3 && b.d_z_max > b.d + 1e-3) s.screw.filling_extra_depth = u(0.2, 0.9) * std::min(room, 4e-3);
+    // Half of the screws are the default kind (one flight, swept). The others are lofted
+    // (geometry/FeedZoneCad.cpp), which costs twice as much: 2 or 3 flights, a conical root
+    // under a cone, or both. The corners add six more lofted screws.
+    if (u(0, 1) < 0.5) {
+      const bool conical = b.d_z_max > b.d + 1e-3 && u(0, 1) < 0.5;
+      s.screw.flights = conical && u(0, 1) < 0.5 ? 1 : i(2, 3);
+      const double room = b.d / 2 - s.screw.flight_depth - 0.1 * b.d;  // params/Validate.cpp
+      if (conical) s.screw.filling_extra_depth = u(0.2, 0.9) * std::min(room, 4e-3);
+    }
     cases.push_back({"random_seed_" + std::to_string(seed), s, false});
   }
   return cases;
@@ -225,6 +236,12 @@ std::string case_name(const ::testing::TestParamInfo<Case>& info) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Corners, FeedZoneMeshes, ::testing::ValuesIn(corner_cases()), case_name);
-INSTANTIATE_TEST_SUITE_P(Random, FeedZoneMeshes, ::testing::ValuesIn(random_cases(20)), case_name);
+// DESIGNER_RANDOM_CASES=120 runs more random cases, to hunt for designs that fail.
+int random_case_count() {
+  const char* count = std::getenv("DESIGNER_RANDOM_CASES");
+  return count != nullptr && std::atoi(count) > 0 ? std::atoi(count) : 20;
+}
+
+INSTANTIATE_TEST_SUITE_P(Random, FeedZoneMeshes, ::testing::ValuesIn(random_cases(random_case_count())), case_name);
 
 }  // namespace

@@ -68,6 +68,27 @@ TEST(Mesh, FaceTowardsTurnsAWallToItsAxisAndTheCheckSeesIt) {
   EXPECT_LT(signed_volume(m), 0) << "every triangle flipped";
 }
 
+TEST(Mesh, SideWallsThatFaceNeitherWayDoNotFailAWallThatFacesItsAxis) {
+  // Around the z axis: a groove's floor facing the axis (area 1) and its radial side wall,
+  // parallel to the axis (area 4), as in a bore of many deep grooves.
+  TriangleMesh m;
+  m.vertices = {{1, -1, 0}, {1, 1, 0}, {1, 0, 1}, {1, 0, 0}, {3, 0, 0}, {1, 0, 4}};
+  m.triangles = {{0, 2, 1}, {3, 4, 5}};
+  const FacingAxis axis{{0, 0, 0}, {0, 0, 1}};
+  MeshRequirements wall{MeshKind::surface, 0, {}, {}};
+  wall.faces = axis;
+  ASSERT_NEAR(facing_shares(m, axis).towards, 0.2, 1e-12);
+  const auto* facing = find(check(m, "groove", wall), "faces_particles");
+  ASSERT_NE(facing, nullptr);
+  EXPECT_TRUE(facing->passed) << facing->detail;
+  // A small floor facing away, 5 % of the area that faces either way: a wall to fail.
+  m.vertices.insert(m.vertices.end(), {{-1, -0.1, 0}, {-1, 0.1, 0}, {-1, 0, 0.5}});
+  m.triangles.push_back({6, 8, 7});
+  ASSERT_NEAR(facing_shares(m, axis).away, 0.05 / 5.05, 1e-12);
+  facing = find(check(m, "groove", wall), "faces_particles");
+  EXPECT_FALSE(facing->passed) << facing->detail;
+}
+
 TEST(Mesh, OpenSolidFailsClosed) {
   const auto open = cube().without_patches({2});
   const auto report = check(open, "lidless", {MeshKind::solid, 0, 1.0, std::nullopt});

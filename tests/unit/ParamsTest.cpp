@@ -113,6 +113,11 @@ TEST_P(ValidateRejects, NamesKeyValueAndRange) {
 INSTANTIATE_TEST_SUITE_P(
     Rules, ValidateRejects,
     ::testing::Values(BadValue{"barrel.d_z_max_mm", 30, "= 30: must be >= barrel.d_mm (35 mm)"},
+                      BadValue{"barrel.d_z_max_mm", 35.5,
+                               "= 35.5: must be = barrel.d_mm (35 mm, no cone) or >= 36 mm: a cone with a step "
+                               "under 0.5 mm meshes into slivers"},
+                      BadValue{"hopper.opening_length_mm", 79.9,
+                               "= 79.9: must be = barrel.filling_length_mm (80 mm) or <= 79 mm"},
                       BadValue{"barrel.phi_z_deg", 0, "= 0: must be > 0 and < 90"},
                       BadValue{"barrel.phi_z_deg", 90, "= 90: must be > 0 and < 90"},
                       BadValue{"barrel.grooves.depth_mm", 15, "= 15: must be < barrel.wall_thickness_mm (15 mm)"},
