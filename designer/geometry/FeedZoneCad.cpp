@@ -369,9 +369,17 @@ int swept_screw_with(const params::FeedZoneSpec& spec, int points_per_turn, doub
   });
   return guarded(log, limit, "fuse flight and screw root", [&] {
     // The root's seam line is turned a quarter turn away from the flight's start face, so
-    // the fuse never cuts a face along a seam (0.66 s instead of 0.95 s).
+    // the fuse never cuts a face along a seam (0.66 s instead of 0.95 s), and half a turn
+    // further when the flight's end face lies near it: 0.19 degrees between them left a strip
+    // of root that meshed into 0.7 degree slivers (random seed 44 of 120).
+    const auto apart = [](double a, double b) {
+      const double d = std::fmod(std::abs(a - b), 2 * pi);
+      return std::min(d, 2 * pi - d);
+    };
+    double seam = pi / 2 + 0.1;
+    if (apart(2 * pi * turns, seam) < pi / 12) seam += pi;
     const int core = occ::addCylinder(0, 0, 0, 0, 0, length, r_root);
-    occ::rotate({{3, core}}, 0, 0, 0, 0, 0, 1, pi / 2 + 0.1);
+    occ::rotate({{3, core}}, 0, 0, 0, 0, 0, 1, seam);
     return single_volume(fuse({{3, core}}, {{3, flight}}), "fusing the screw");
   });
 }

@@ -56,27 +56,38 @@ double occ_volume(int volume) {
 }
 
 void mesh_surfaces(double max_size_mm, int points_per_circle) {
-  // Size rule: planes and straight lines take the maximum size; every curved entity takes
-  // 2π ρ / N, with ρ the distance from the screw axis, which resolves each circle around
-  // the axis (bore, cone, root, flight tip) with N edges. This is much cheaper than gmsh's
-  // curvature estimate and gives the same sizes on our surfaces of revolution.
+  // Size rule: planes, and straight lines between planes, take the maximum size; every curved
+  // entity, and every straight line on one, takes 2π ρ / N, with ρ the distance from the
+  // screw axis, which resolves each circle around the axis (bore, cone, root, flight tip) with
+  // N edges. This is much cheaper than gmsh's curvature estimate and gives the same sizes on
+  // our surfaces of revolution. A coarse line on a curved face (a groove's edge along the
+  // bore) let the triangles beside it span the curve: grooves 230 mm long at 10 mm missed the
+  // bore's volume by 0.53 % (limit 0.51 %); with the rule, by 0.25 % at 7 and at 10 mm.
   std::unordered_set<long long> flat;
-  gmsh::vectorpair entities;
-  gmsh::model::getEntities(entities, 1);
-  gmsh::vectorpair surfaces;
+  const auto key = [](int dim, int tag) { return dim * 1000000LL + tag; };
+  gmsh::vectorpair surfaces, curves;
   gmsh::model::getEntities(surfaces, 2);
-  entities.insert(entities.end(), surfaces.begin(), surfaces.end());
-  for (const auto& [dim, tag] : entities) {
+  gmsh::model::getEntities(curves, 1);
+  for (const auto& [dim, tag] : surfaces) {
     std::string type;
     gmsh::model::getType(dim, tag, type);
-    if (type == "Line" || type == "Plane") flat.insert(dim * 1000000LL + tag);
+    if (type == "Plane") flat.insert(key(dim, tag));
+  }
+  for (const auto& [dim, tag] : curves) {
+    std::string type;
+    gmsh::model::getType(dim, tag, type);
+    if (type != "Line") continue;
+    std::vector<int> faces, ends;
+    gmsh::model::getAdjacencies(dim, tag, faces, ends);
+    if (std::all_of(faces.begin(), faces.end(), [&](int face) { return flat.contains(key(2, face)); }))
+      flat.insert(key(dim, tag));
   }
   // gmsh's Delaunay mesher overshoots its target edge length now and then (up to ~50 %);
   // aim a little below the bound; mesh::split_long_edges() then enforces it exactly.
   const double target = max_size_mm / kSizeOvershoot;
   const double n = points_per_circle;
-  gmsh::model::mesh::setSizeCallback([flat, target, n](int dim, int tag, double x, double y, double) {
-    if (flat.contains(dim * 1000000LL + tag)) return target;
+  gmsh::model::mesh::setSizeCallback([flat, key, target, n](int dim, int tag, double x, double y, double) {
+    if (flat.contains(key(dim, tag))) return target;
     const double rho = std::hypot(x, y);
     return std::clamp(2 * std::numbers::pi * rho / n, 0.05 * target, target);
   });

@@ -19,9 +19,9 @@ using core::format_number;
 constexpr int kMaxFlights = 6;
 /// The root under the filling zone keeps at least this share of D as its diameter.
 constexpr double kMinFillingRootShare = 0.2;
-/// The bore's cone step and the strips beside the hopper opening are either zero or at least
-/// this wide, mm: a strip of 0.5 mm meshed at 10 mm has angles of 8 deg, one of 0.08 mm at
-/// 8.8 mm has 0.9 deg (LIGGGHTS' limits: docs/geometry.md).
+/// The bore's cone step is zero or at least this wide, and so are the strips of filling zone
+/// beside the hopper opening (there zero made slivers too, random seed 229), mm: a strip of
+/// 0.5 mm meshed at 10 mm has angles of 8 deg, one of 0.08 mm at 8.8 mm has 0.9 deg.
 constexpr double kMinGapMm = 0.5;
 
 class Checker {
@@ -89,8 +89,8 @@ std::vector<core::Issue> validate(const FeedZoneSpec& spec) {
                             "narrower than the nominal bore",
                             format_number(d)),
                 {"barrel.d_mm"});
-  // Features closer than kMinGapMm but not coincident leave a strip that meshes into slivers
-  // (random property cases found a 0.006 mm cone step and a 0.08 mm strip beside the throat).
+  // Features closer than kMinGapMm leave a strip that meshes into slivers (random property
+  // cases found a 0.006 mm cone step and a 0.08 mm strip beside the throat).
   const auto gap_ok = [](double gap) { return gap <= 1e-9 || gap >= kMinGapMm - 1e-9; };
   check.require(d_z_max < d || gap_ok((d_z_max - d) / 2), "barrel.d_z_max_mm",
                 fmt::format("must be = barrel.d_mm ({0} mm, no cone) or >= {1} mm: a cone with a step "
@@ -125,11 +125,12 @@ std::vector<core::Issue> validate(const FeedZoneSpec& spec) {
         {"barrel.length_mm", "barrel.d_mm", "barrel.d_z_max_mm", "barrel.phi_z_deg", "barrel.filling_length_mm"});
   }
 
-  const double filling = check("barrel.filling_length_mm"), opening = check("hopper.opening_length_mm");
-  check.require(opening <= filling + 1e-9 && gap_ok((filling - opening) / 2), "hopper.opening_length_mm",
-                fmt::format("must be = barrel.filling_length_mm ({0} mm) or <= {1} mm: the opening lies centred "
-                            "over the filling zone, and a strip under {2} mm at its ends meshes into slivers",
-                            format_number(filling), format_number(filling - 2 * kMinGapMm), format_number(kMinGapMm)),
+  const double filling = check("barrel.filling_length_mm");
+  check.require(check("hopper.opening_length_mm") <= filling - 2 * kMinGapMm + 1e-9, "hopper.opening_length_mm",
+                fmt::format("must be <= {} mm: the opening lies centred over the filling zone "
+                            "(barrel.filling_length_mm = {} mm) and leaves at least {} mm of it at each end "
+                            "(less meshes into slivers)",
+                            format_number(filling - 2 * kMinGapMm), format_number(filling), format_number(kMinGapMm)),
                 {"barrel.filling_length_mm"});
   check.require(check("hopper.opening_width_mm") < d_z_max, "hopper.opening_width_mm",
                 fmt::format("must be < barrel.d_z_max_mm ({} mm)", format_number(d_z_max)), {"barrel.d_z_max_mm"});

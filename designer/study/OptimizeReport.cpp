@@ -347,7 +347,7 @@ ReportFiles write_optimum_report(const OptimumReportInput& in, const Say& say, b
       const std::string drawing = report::half_section_svg(study.geometry, "Half-section of the optimum");
       figures["half_section.svg"] = drawing;
       html += "<div class=\"fig\">" + inline_svg(drawing) + "</div>\n";
-      html += page::design_files(study.geometry, dir / "optimum.toml", dir, "cad");
+      html += page::design_files(study.geometry, dir / "optimum.toml", dir, "cad", destination);
       const std::string view = three_d_view(dir / "cad" / "meshes", "Barrel bore (cut open) and screw of the optimum");
       if (!view.empty()) {
         figures["view_3d.svg"] = view;

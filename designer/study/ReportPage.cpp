@@ -5,6 +5,8 @@
 #include <cmath>
 #include <cstdlib>
 #include <ctime>
+#include <fstream>
+#include <iterator>
 
 #include "designer/core/Error.hpp"
 #include "designer/core/Text.hpp"
@@ -64,15 +66,51 @@ bool print_pdf(const fs::path& html, const fs::path& pdf) {
   return false;
 }
 
+namespace {
+
+std::string contents(const fs::path& file) {
+  std::ifstream in(file, std::ios::binary);
+  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+
+// The published export of the same design, file for file, linked into `to`; false (and
+// nothing linked) when there is none or any file is missing.
+bool link_published(const fs::path& study_file, const fs::path& from, const fs::path& to) {
+  std::error_code ec;
+  if (from.empty() || !fs::is_regular_file(from / "study.toml", ec) ||
+      contents(from / "study.toml") != contents(study_file))
+    return false;
+  for (const char* file : {"cad/barrel.step", "cad/screw.step", "cad/hopper.step", "meshes/barrel_bore.stl",
+                           "meshes/screw.stl", "meshes/hopper_walls.stl", "meshes/barrel_bore.glb", "meshes/screw.glb",
+                           "meshes/hopper_walls.glb", "mesh_report.json"}) {
+    if (!fs::is_regular_file(from / file, ec)) return false;
+  }
+  for (const auto& entry : fs::recursive_directory_iterator(from)) {
+    const fs::path target = to / fs::relative(entry.path(), from);
+    if (entry.is_directory()) {
+      fs::create_directories(target);
+    } else {
+      fs::create_directories(target.parent_path());
+      fs::create_hard_link(entry.path(), target, ec);
+      if (ec) fs::copy_file(entry.path(), target, fs::copy_options::overwrite_existing);  // another file system
+    }
+  }
+  return true;
+}
+
+}  // namespace
+
 std::string design_files(const params::FeedZoneSpec& spec, const fs::path& study_file, const fs::path& dir,
-                         const std::string& sub) {
+                         const std::string& sub, const fs::path& published) {
   try {
     fs::create_directories(dir / sub);
-    geometry::ExportOptions options;
-    options.step = true;
-    options.mesh_formats = {mesh::MeshFormat::stl, mesh::MeshFormat::glb};
-    (void)geometry::export_feed_zone(spec, options, dir / sub);
-    fs::copy_file(study_file, dir / sub / "study.toml", fs::copy_options::overwrite_existing);
+    if (published.empty() || !link_published(study_file, published / sub, dir / sub)) {
+      geometry::ExportOptions options;
+      options.step = true;
+      options.mesh_formats = {mesh::MeshFormat::stl, mesh::MeshFormat::glb};
+      (void)geometry::export_feed_zone(spec, options, dir / sub);
+      fs::copy_file(study_file, dir / sub / "study.toml", fs::copy_options::overwrite_existing);
+    }
     std::string html = "<p>CAD (STEP, mm):";
     for (const char* part : {"barrel", "screw", "hopper"})
       html += fmt::format(" <a href=\"{0}/cad/{1}.step\">{1}.step</a>", sub, part);

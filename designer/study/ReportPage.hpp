@@ -30,8 +30,11 @@ bool print_pdf(const std::filesystem::path& html, const std::filesystem::path& p
 
 /// Writes the design's STEP, STL and GLB files and its study file under dir/sub/ and returns
 /// the HTML that links them (or says why the export failed). `study_file` is copied as
-/// sub/study.toml.
+/// sub/study.toml. When `published` (the report being rebuilt) holds sub/ with the same
+/// study.toml and every file, those files are linked instead of exported again: a report
+/// rebuild then costs no CAD. Deleting published/sub/ forces a new export.
 [[nodiscard]] std::string design_files(const params::FeedZoneSpec& spec, const std::filesystem::path& study_file,
-                                       const std::filesystem::path& dir, const std::string& sub);
+                                       const std::filesystem::path& dir, const std::string& sub,
+                                       const std::filesystem::path& published = {});
 
 }  // namespace designer::study::page

@@ -273,7 +273,7 @@ ReportFiles write_sweep_report(const Plan& p, const Say& say, bool want_pdf) {
     const std::string drawing = report::half_section_svg(spec, "Half-section: " + e->point_label);
     figures["best_half_section.svg"] = drawing;
     html += fmt::format("<div class=\"fig\">{}</div>\n", inline_svg(drawing));
-    html += page::design_files(spec, p.out / e->point_file, dir, "best");
+    html += page::design_files(spec, p.out / e->point_file, dir, "best", destination);
   }
 
   html +=

@@ -51,14 +51,9 @@ std::vector<Case> corner_cases() {
   // grooves) and ours (the standard feed zone, one groove, 2, 3 and 6 flights, conical
   // roots), paired so that each case costs one build: the screw's variants ride on barrels.
   add("default", [](auto&) {});
-  add("smallest_dz_max_no_cone", [](auto& s) { s.barrel.d_z_max = s.barrel.d; });
   add("standard_feed_zone_38_three_flights", [](auto& s) {
     s.barrel.d_z_max = 38e-3;
     s.screw.flights = 3;
-  });
-  add("largest_dz_max_65_phi5", [](auto& s) {
-    s.barrel.d_z_max = 65e-3;
-    s.barrel.phi_z = 5 * kDeg;
   });
   add("phi_15_two_flights", [](auto& s) {
     s.barrel.phi_z = 15 * kDeg;
@@ -92,7 +87,20 @@ std::vector<Case> corner_cases() {
     s.screw.clearance = 0.3652803739973368e-3;
     s.screw.length = 101.36610967995755e-3;
   });
-  add("conical_root_two_flights_65_phi5", [](auto& s) {
+  // The smallest D_Z,max (= D, no cone) under a flight whose end face lies 0.19 degrees from
+  // the root cylinder's seam, which left a strip of root that meshed into 0.7 degree slivers
+  // (random seed 44 of 120 found it): the seam turns away.
+  add("smallest_dz_max_no_cone_flight_end_at_the_roots_seam", [](auto& s) {
+    s.barrel.d = 33.650834131216826e-3;
+    s.barrel.d_z_max = s.barrel.d;
+    s.screw.pitch = 29.853658846843647e-3;
+    s.screw.flight_depth = 9.79350389535159e-3;
+    s.screw.flight_width = 3.9618482780944464e-3;
+    s.screw.clearance = 0.5527297109737844e-3;
+    s.screw.length = 73.59236084997103e-3;
+    s.mesh.max_size = 7.585642252594287e-3;
+  });
+  add("largest_dz_max_65_phi5_conical_root_two_flights", [](auto& s) {
     s.barrel.d_z_max = 65e-3;
     s.barrel.phi_z = 5 * kDeg;
     s.screw.flights = 2;
@@ -136,7 +144,7 @@ std::vector<Case> random_cases(int count) {
     }
     auto& h = s.hopper;
     h.opening_length = u(30e-3, b.filling_length);
-    if (h.opening_length > b.filling_length - 1e-3) h.opening_length = b.filling_length;  // as the cone's step
+    h.opening_length = std::min(h.opening_length, b.filling_length - 1e-3);  // params/Validate.cpp
     h.opening_width = u(15e-3, std::min(40e-3, 0.8 * b.d_z_max));
     h.height = u(50, 120) * 1e-3;
     h.top_length = h.opening_length + u(20, 60) * 1e-3;
@@ -203,9 +211,11 @@ TEST_P(FeedZoneMeshes, AreClosedCleanAndMatchTheCadAndTheClosedForm) {
     }
     if (m.name == "screw") {
       EXPECT_NEAR(*m.volume / geometry::screw_volume(spec), 1.0, mesh::kVolumeTolerance);
-      // A lofted screw's tip surface is a spline through the sections' arcs (geometry/
-      // FeedZoneCad.cpp); 0.02 mm is 10 % of the smallest clearance.
-      const double tip_tolerance = params::screw_is_swept(spec) ? 1e-9 : 2e-5;
+      // The swept flight follows a spline helix through 24 points a turn, which bulges by up to
+      // a micrometre (random seed 162 of 280: 0.8 um). A lofted screw's tip surface is a spline
+      // through the sections' arcs (geometry/FeedZoneCad.cpp), which bulges more; 0.02 mm is
+      // 10 % of the smallest clearance (random seed 138 of 280 bulges by 47 um: not yet fixed).
+      const double tip_tolerance = params::screw_is_swept(spec) ? 5e-6 : 2e-5;
       EXPECT_LE(m.bbox_max[0], params::screw_tip_diameter(spec) / 2 + tip_tolerance);
     }
   }

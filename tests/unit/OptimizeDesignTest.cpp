@@ -306,11 +306,16 @@ TEST(OptimizeDesign, TheReportOfTwoParametersHasTheMapTheTraceAndTheOptimumsFile
   const std::string window = contents(report / "figures/process_window.svg");
   EXPECT_NE(window.find("regrind, standard (38 mm)"), std::string::npos);
   const std::string page = contents(report / "index.html");
-  fs::remove_all(dir.path / "report");
+  const auto step_written = fs::last_write_time(report / "cad/cad/barrel.step");
+  fs::remove_all(report / "figures");
+  fs::remove(report / "index.html");
   const auto again = study::load_report_input(dir.path);
   EXPECT_EQ(again.process_window.size(), 2u);
   EXPECT_FALSE(again.process_window[0].standard.has_value());
   (void)study::write_optimum_report(again, nullptr, false);
+  // The same optimum: its CAD files are the published ones, linked, not exported again.
+  EXPECT_EQ(fs::last_write_time(report / "cad/cad/barrel.step"), step_written);
+  EXPECT_TRUE(fs::exists(report / "cad/meshes/screw.glb"));
   EXPECT_EQ(contents(report / "figures/design_space.svg"), map);
   EXPECT_EQ(contents(report / "figures/process_window.svg"), window);
   const auto table = [](const std::string& html) { return html.substr(html.find("<h2>Evaluations</h2>")); };

@@ -116,8 +116,8 @@ INSTANTIATE_TEST_SUITE_P(
                       BadValue{"barrel.d_z_max_mm", 35.5,
                                "= 35.5: must be = barrel.d_mm (35 mm, no cone) or >= 36 mm: a cone with a step "
                                "under 0.5 mm meshes into slivers"},
-                      BadValue{"hopper.opening_length_mm", 79.9,
-                               "= 79.9: must be = barrel.filling_length_mm (80 mm) or <= 79 mm"},
+                      BadValue{"hopper.opening_length_mm", 80,
+                               "= 80: must be <= 79 mm: the opening lies centred over the filling zone"},
                       BadValue{"barrel.phi_z_deg", 0, "= 0: must be > 0 and < 90"},
                       BadValue{"barrel.phi_z_deg", 90, "= 90: must be > 0 and < 90"},
                       BadValue{"barrel.grooves.depth_mm", 15, "= 15: must be < barrel.wall_thickness_mm (15 mm)"},
