@@ -55,15 +55,20 @@ double occ_volume(int volume) {
   return mass;
 }
 
+// A straight line on a curved face is sized at this multiple of the curved face's size.
+constexpr double kLineOnCurvedFaceFactor = 2.0;
+
 void mesh_surfaces(double max_size_mm, int points_per_circle) {
   // Size rule: planes, and straight lines between planes, take the maximum size; every curved
-  // entity, and every straight line on one, takes 2π ρ / N, with ρ the distance from the
-  // screw axis, which resolves each circle around the axis (bore, cone, root, flight tip) with
-  // N edges. This is much cheaper than gmsh's curvature estimate and gives the same sizes on
-  // our surfaces of revolution. A coarse line on a curved face (a groove's edge along the
-  // bore) let the triangles beside it span the curve: grooves 230 mm long at 10 mm missed the
-  // bore's volume by 0.53 % (limit 0.51 %); with the rule, by 0.25 % at 7 and at 10 mm.
-  std::unordered_set<long long> flat;
+  // entity takes 2π ρ / N, with ρ the distance from the screw axis, which resolves each circle
+  // around the axis (bore, cone, root, flight tip) with N edges. This is much cheaper than
+  // gmsh's curvature estimate and gives the same sizes on our surfaces of revolution. A
+  // straight line on a curved face (a groove's edge along the bore) takes twice that: at the
+  // maximum size the triangles beside it spanned the curve (grooves 230 mm long at 10 mm
+  // missed the bore's volume by 0.53 %, limit 0.51 %; at twice the curved size 0.32 %, at
+  // the curved size 0.25 % but with 14 % more triangles on the default bore, which the DEM
+  // pays for: docs/geometry.md).
+  std::unordered_set<long long> flat, lines_on_curved;
   const auto key = [](int dim, int tag) { return dim * 1000000LL + tag; };
   gmsh::vectorpair surfaces, curves;
   gmsh::model::getEntities(surfaces, 2);
@@ -79,18 +84,21 @@ void mesh_surfaces(double max_size_mm, int points_per_circle) {
     if (type != "Line") continue;
     std::vector<int> faces, ends;
     gmsh::model::getAdjacencies(dim, tag, faces, ends);
-    if (std::all_of(faces.begin(), faces.end(), [&](int face) { return flat.contains(key(2, face)); }))
-      flat.insert(key(dim, tag));
+    const bool between_planes =
+        std::all_of(faces.begin(), faces.end(), [&](int face) { return flat.contains(key(2, face)); });
+    (between_planes ? flat : lines_on_curved).insert(key(dim, tag));
   }
   // gmsh's Delaunay mesher overshoots its target edge length now and then (up to ~50 %);
   // aim a little below the bound; mesh::split_long_edges() then enforces it exactly.
   const double target = max_size_mm / kSizeOvershoot;
   const double n = points_per_circle;
-  gmsh::model::mesh::setSizeCallback([flat, key, target, n](int dim, int tag, double x, double y, double) {
-    if (flat.contains(key(dim, tag))) return target;
-    const double rho = std::hypot(x, y);
-    return std::clamp(2 * std::numbers::pi * rho / n, 0.05 * target, target);
-  });
+  gmsh::model::mesh::setSizeCallback(
+      [flat, lines_on_curved, key, target, n](int dim, int tag, double x, double y, double) {
+        if (flat.contains(key(dim, tag))) return target;
+        const double rho = std::hypot(x, y);
+        const double factor = lines_on_curved.contains(key(dim, tag)) ? kLineOnCurvedFaceFactor : 1.0;
+        return std::clamp(factor * 2 * std::numbers::pi * rho / n, 0.05 * target, target);
+      });
   gmsh::option::setNumber("Mesh.MeshSizeFromCurvature", 0);
   gmsh::option::setNumber("Mesh.MeshSizeFromPoints", 0);
   gmsh::option::setNumber("Mesh.MeshSizeExtendFromBoundary", 0);
