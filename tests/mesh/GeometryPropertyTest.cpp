@@ -214,7 +214,7 @@ TEST_P(FeedZoneMeshes, AreClosedCleanAndMatchTheCadAndTheClosedForm) {
       // The swept flight follows a spline helix through 24 points a turn, which bulges by up to
       // a micrometre (random seed 162 of 280: 0.8 um). A lofted screw's tip surface is a spline
       // through the sections' arcs (geometry/FeedZoneCad.cpp), which bulges more; 0.02 mm is
-      // 10 % of the smallest clearance (random seed 138 of 280 bulges by 47 um: not yet fixed).
+      // 10 % of the smallest clearance (random seed 138 of 280 reaches 67 um past it: not fixed).
       const double tip_tolerance = params::screw_is_swept(spec) ? 5e-6 : 2e-5;
       EXPECT_LE(m.bbox_max[0], params::screw_tip_diameter(spec) / 2 + tip_tolerance);
     }
