@@ -5,8 +5,8 @@
 #include <cmath>
 #include <cstdlib>
 #include <ctime>
-#include <fstream>
-#include <iterator>
+#include <string>
+#include <vector>
 
 #include "designer/core/Error.hpp"
 #include "designer/core/Text.hpp"
@@ -68,21 +68,24 @@ bool print_pdf(const fs::path& html, const fs::path& pdf) {
 
 namespace {
 
-std::string contents(const fs::path& file) {
-  std::ifstream in(file, std::ios::binary);
-  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
-}
+// What design_files() publishes, and links: the solids as STEP, the DEM surfaces as STL and GLB.
+constexpr const char* kCadParts[] = {"barrel", "screw", "hopper"};
+constexpr const char* kMeshParts[] = {"barrel_bore", "screw", "hopper_walls"};
 
-// The published export of the same design, file for file, linked into `to`; false (and
-// nothing linked) when there is none or any file is missing.
+// The published export of the same design (same study.toml), file for file, linked into
+// `to`; false, and nothing linked, when there is none or any file is missing.
 bool link_published(const fs::path& study_file, const fs::path& from, const fs::path& to) {
   std::error_code ec;
-  if (from.empty() || !fs::is_regular_file(from / "study.toml", ec) ||
-      contents(from / "study.toml") != contents(study_file))
+  if (!fs::is_regular_file(from / "study.toml", ec) ||
+      core::read_text_file(from / "study.toml", "published study") != core::read_text_file(study_file, "study"))
     return false;
-  for (const char* file : {"cad/barrel.step", "cad/screw.step", "cad/hopper.step", "meshes/barrel_bore.stl",
-                           "meshes/screw.stl", "meshes/hopper_walls.stl", "meshes/barrel_bore.glb", "meshes/screw.glb",
-                           "meshes/hopper_walls.glb", "mesh_report.json"}) {
+  std::vector<fs::path> needed = {"mesh_report.json"};
+  for (const char* part : kCadParts) needed.push_back(fs::path("cad") / (std::string(part) + ".step"));
+  for (const char* part : kMeshParts) {
+    for (const char* extension : {".stl", ".glb"})
+      needed.push_back(fs::path("meshes") / (part + std::string(extension)));
+  }
+  for (const auto& file : needed) {
     if (!fs::is_regular_file(from / file, ec)) return false;
   }
   for (const auto& entry : fs::recursive_directory_iterator(from)) {
@@ -112,10 +115,9 @@ std::string design_files(const params::FeedZoneSpec& spec, const fs::path& study
       fs::copy_file(study_file, dir / sub / "study.toml", fs::copy_options::overwrite_existing);
     }
     std::string html = "<p>CAD (STEP, mm):";
-    for (const char* part : {"barrel", "screw", "hopper"})
-      html += fmt::format(" <a href=\"{0}/cad/{1}.step\">{1}.step</a>", sub, part);
+    for (const char* part : kCadParts) html += fmt::format(" <a href=\"{0}/cad/{1}.step\">{1}.step</a>", sub, part);
     html += "; DEM meshes (STL) and 3D views (GLB):";
-    for (const char* part : {"barrel_bore", "screw", "hopper_walls"}) {
+    for (const char* part : kMeshParts) {
       html += fmt::format(" <a href=\"{0}/meshes/{1}.stl\">{1}.stl</a> <a href=\"{0}/meshes/{1}.glb\">{1}.glb</a>", sub,
                           part);
     }
