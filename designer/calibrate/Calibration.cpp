@@ -309,18 +309,24 @@ CompressionResult compression(const Material& m, const Context& c, int seed) {
   return result;
 }
 
-Curve target_curve(const Material& m, double force_max, int samples) {
-  // Bilinear: origin → P12, then the line through P12 and P3, up to force_max.
-  const double s1 = m.p12.force / m.p12.travel;
-  const double s2 = (m.p3.force - m.p12.force) / (m.p3.travel - m.p12.travel);
-  const double x_end = force_max <= m.p12.force ? force_max / s1 : m.p12.travel + (force_max - m.p12.force) / s2;
+namespace {
+/// Origin → knee with `s1`, then slope `s2`, sampled at `samples` travels up to `force_max`.
+Curve bilinear_curve(materials::CurvePoint knee, double s1, double s2, double force_max, int samples) {
+  const double x_end = force_max <= knee.force ? force_max / s1 : knee.travel + (force_max - knee.force) / s2;
   Curve c;
   for (int i = 0; i < samples; ++i) {
     const double x = x_end * i / (samples - 1);
     c.travel.push_back(x);
-    c.force.push_back(x <= m.p12.travel ? s1 * x : m.p12.force + s2 * (x - m.p12.travel));
+    c.force.push_back(x <= knee.travel ? s1 * x : knee.force + s2 * (x - knee.travel));
   }
   return c;
+}
+}  // namespace
+
+Curve target_curve(const Material& m, double force_max, int samples) {
+  // Bilinear: origin → P12, then the line through P12 and P3, up to force_max.
+  return bilinear_curve(m.p12, m.p12.force / m.p12.travel, (m.p3.force - m.p12.force) / (m.p3.travel - m.p12.travel),
+                        force_max, samples);
 }
 
 double curve_error(const Curve& simulated, const Curve& target) {
@@ -333,33 +339,85 @@ double curve_error(const Curve& simulated, const Curve& target) {
   return norm > 0 ? std::sqrt(diff / norm) : 0;
 }
 
-materials::CurvePoint fitted_knee(const Curve& c) {
+Bilinear best_bilinear(const Curve& c, std::optional<double> ratio) {
   // Least squares of F = s1·x below the knee and F = F_k + s2·(x − x_k) above it, over
-  // candidate knees at the curve's points; the best candidate wins.
-  materials::CurvePoint best{};
+  // candidate knees at the curve's points; the best candidate wins. Free slopes: s1 from
+  // the points below the knee, then s2 from those above. Held ratio: F = s1·g(x) with
+  // g = x below and x_k + ratio·(x − x_k) above, one linear unknown.
+  Bilinear best{};
   double best_sse = std::numeric_limits<double>::infinity();
   const size_t n = c.travel.size();
   for (size_t k = 2; k + 2 < n; ++k) {
     const double xk = c.travel[k];
-    double sxx = 0, sxy = 0;
-    for (size_t i = 0; i <= k; ++i) sxx += c.travel[i] * c.travel[i], sxy += c.travel[i] * c.force[i];
-    const double s1 = sxy / sxx;
-    const double fk = s1 * xk;
-    double uu = 0, uv = 0;
-    for (size_t i = k; i < n; ++i) {
-      const double u = c.travel[i] - xk;
-      uu += u * u, uv += u * (c.force[i] - fk);
+    double s1 = 0, s2 = 0;
+    if (ratio) {
+      double gg = 0, gf = 0;
+      for (size_t i = 0; i < n; ++i) {
+        const double x = c.travel[i];
+        const double g = x <= xk ? x : xk + *ratio * (x - xk);
+        gg += g * g, gf += g * c.force[i];
+      }
+      s1 = gf / gg, s2 = *ratio * s1;
+    } else {
+      double sxx = 0, sxy = 0;
+      for (size_t i = 0; i <= k; ++i) sxx += c.travel[i] * c.travel[i], sxy += c.travel[i] * c.force[i];
+      s1 = sxy / sxx;
+      double uu = 0, uv = 0;
+      for (size_t i = k; i < n; ++i) {
+        const double u = c.travel[i] - xk;
+        uu += u * u, uv += u * (c.force[i] - s1 * xk);
+      }
+      s2 = uu > 0 ? uv / uu : 0;
     }
-    const double s2 = uu > 0 ? uv / uu : 0;
+    const double fk = s1 * xk;
     double sse = 0;
     for (size_t i = 0; i < n; ++i) {
       const double x = c.travel[i];
       const double model = x <= xk ? s1 * x : fk + s2 * (x - xk);
       sse += (c.force[i] - model) * (c.force[i] - model);
     }
-    if (sse < best_sse) best_sse = sse, best = {xk, fk};
+    if (sse < best_sse) best_sse = sse, best = {{xk, fk}, s1, s2, 0};
   }
+  if (!(best.slope1 > 0 && best.slope2 > 0)) return best;
+  // The least-squares fit weighs the curve's own points; the floor is in the metric of the
+  // fit (curve_error over the bilinear's travels up to 20 kN), so the least-squares fit only
+  // starts a local search in that metric (the metric is cheap: no simulation).
+  const auto bilinear_of = [&](const std::vector<double>& x) {
+    const materials::CurvePoint knee{std::pow(10.0, x[0]), std::pow(10.0, x[1])};
+    const double s1 = knee.force / knee.travel;
+    return Bilinear{knee, s1, s1 * (ratio ? *ratio : std::pow(10.0, x[2])), 0};
+  };
+  optimize::Problem problem;
+  problem.names = {"log10_knee_travel", "log10_knee_force"};
+  problem.x0 = {std::log10(best.knee.travel), std::log10(best.knee.force)};
+  if (!ratio) problem.names.push_back("log10_ratio"), problem.x0.push_back(std::log10(best.slope2 / best.slope1));
+  for (double x : problem.x0) problem.lower.push_back(x - 1), problem.upper.push_back(x + 1);
+  problem.initial_step.assign(problem.x0.size(), 0.02);
+  problem.algorithm = optimize::Algorithm::sbplx;
+  problem.max_evaluations = 3000;
+  problem.xtol_abs = 1e-5;
+  const auto found = optimize::minimize(
+      [&](const std::vector<double>& x) -> optimize::Outcome {
+        return {curve_error(c, curve_of(bilinear_of(x))), ""};
+      },
+      problem);
+  best = bilinear_of(found.x);
+  best.floor = found.f;
   return best;
+}
+
+materials::CurvePoint fitted_knee(const Curve& c) {
+  return best_bilinear(c).knee;
+}
+
+Curve curve_of(const Bilinear& b, double force_max, int samples) {
+  return bilinear_curve(b.knee, b.slope1, b.slope2, force_max, samples);
+}
+
+double target_slope_ratio(const Material& m, const std::optional<Curve>& measured) {
+  if (!measured) return (m.p3.force - m.p12.force) / (m.p3.travel - m.p12.travel) / (m.p12.force / m.p12.travel);
+  const auto b = best_bilinear(*measured);
+  return b.slope1 > 0 ? b.slope2 / b.slope1 : 1;
 }
 
 Curve read_curve_csv(const fs::path& path) {
@@ -472,7 +530,9 @@ FitResult fit(const Material& material, const Context& c, const FitOptions& opti
   result.fitted = law_of(found.x);
   // The best curve: from this call, or re-read from its (finished, re-used) run.
   result.best_curve = compression(result.fitted, c).curve;
-  result.knee = fitted_knee(result.best_curve);
+  result.shape = best_bilinear(result.best_curve);
+  result.shape_at_target_ratio = best_bilinear(result.best_curve, target_slope_ratio(material, measured));
+  result.knee = result.shape.knee;
 
   const std::string command =
       fmt::format("designer calibrate fit --material {} --shape {} --fidelity {}{}", material.name, shape_tag(c.shape),
@@ -496,6 +556,10 @@ FitResult fit(const Material& material, const Context& c, const FitOptions& opti
                             {"evaluations", result.evaluations},
                             {"stop_reason", result.stop_reason},
                             {"knee_mm_n", {result.knee.travel * 1e3, result.knee.force}},
+                            {"bulk_slope_ratio", result.shape.slope2 / result.shape.slope1},
+                            {"target_slope_ratio", target_slope_ratio(material, measured)},
+                            {"bilinear_floor_rms", result.shape.floor},
+                            {"bilinear_floor_at_target_ratio_rms", result.shape_at_target_ratio.floor},
                             {"paper_p12_new_mm_n", {material.p12_new.travel * 1e3, material.p12_new.force}},
                             {"target_p12_mm_n", {material.p12.travel * 1e3, material.p12.force}},
                             {"material_file", result.material_file.string()}};

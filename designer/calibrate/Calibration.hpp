@@ -74,8 +74,31 @@ struct CompressionResult {
 /// continued with its last slope.
 [[nodiscard]] double curve_error(const Curve& simulated, const Curve& target);
 
-/// Travel and force of the knee of a simulated curve: the point of the bilinear least-
-/// squares fit (through the origin) where the slope changes.
+/// The bilinear curve through the origin nearest to a simulated curve in the fit's metric
+/// (curve_error with the bilinear as the target).
+struct Bilinear {
+  materials::CurvePoint knee;     ///< where the slope changes
+  double slope1 = 0, slope2 = 0;  ///< N/m below and above the knee
+  /// curve_error of the simulated curve against this bilinear curve, sampled like the target
+  /// (41 travels up to 20 kN): how closely a curve of this shape can match any bilinear
+  /// target (any knee; with `ratio`, any knee at that slope ratio). The fit cannot do better
+  /// than this floor without changing the curve's shape.
+  double floor = 0;
+};
+
+/// Nearest bilinear curve to `curve` (least squares, then refined in the metric); with
+/// `ratio`, slope2 is held at ratio × slope1 (the target's slope ratio) and only the knee is
+/// fitted.
+[[nodiscard]] Bilinear best_bilinear(const Curve& curve, std::optional<double> ratio = std::nullopt);
+
+/// A bilinear fit sampled like the target: `samples` travels up to `force_max`.
+[[nodiscard]] Curve curve_of(const Bilinear& bilinear, double force_max = 20e3, int samples = 41);
+
+/// Slope above the knee over the slope below it: exact for the material's bilinear target,
+/// of the best bilinear fit for a measured curve.
+[[nodiscard]] double target_slope_ratio(const materials::Material& material, const std::optional<Curve>& measured);
+
+/// Travel and force of the knee of a simulated curve: the knee of best_bilinear.
 [[nodiscard]] materials::CurvePoint fitted_knee(const Curve& curve);
 
 // ---- fit -------------------------------------------------------------------------------
@@ -87,6 +110,8 @@ struct FitResult {
   std::string stop_reason;
   Curve best_curve;
   materials::CurvePoint knee;           ///< of the best simulated curve
+  Bilinear shape;                       ///< best bilinear fit of the best simulated curve
+  Bilinear shape_at_target_ratio;       ///< the same at the target's slope ratio
   std::filesystem::path material_file;  ///< the new material file written
 };
 

@@ -3,7 +3,11 @@
 
 #include <fmt/format.h>
 
+#include <cmath>
+#include <iterator>
 #include <memory>
+#include <utility>
+#include <vector>
 
 #include "Commands.hpp"
 #include "designer/calibrate/Calibration.hpp"
@@ -29,6 +33,7 @@ struct CalibrateArgs {
   double timeout_s = 3600;
   int ranks = 1;
   int max_evals = 0;  // fit: 0 = the fidelity's budget
+  int seeds = 1;      // compression: packings (insertion seeds 1..seeds)
 };
 
 void add_common(CLI::App* command, CalibrateArgs& a) {
@@ -79,11 +84,18 @@ materials::Material load(const CalibrateArgs& a) {
   return materials::find_material(a.library.empty() ? materials::default_library() : fs::path(a.library), a.material);
 }
 
-std::string curve_csv(const calibrate::Curve& simulated, const calibrate::Curve& target) {
+/// Label of the simulated curve of seed i (of n): "simulated", or "simulated seed 2".
+std::string sim_label(size_t i, size_t n) {
+  return n == 1 ? "simulated" : fmt::format("simulated seed {}", i + 1);
+}
+
+std::string curve_csv(const std::vector<calibrate::Curve>& simulated, const calibrate::Curve& target) {
   std::string out = "# curve,travel_mm,force_n\n";
-  for (size_t i = 0; i < simulated.travel.size(); ++i) {
-    out += fmt::format("simulated,{},{}\n", core::format_number(simulated.travel[i] * 1e3),
-                       core::format_number(simulated.force[i]));
+  for (size_t k = 0; k < simulated.size(); ++k) {
+    for (size_t i = 0; i < simulated[k].travel.size(); ++i) {
+      out += fmt::format("{},{},{}\n", sim_label(k, simulated.size()),
+                         core::format_number(simulated[k].travel[i] * 1e3), core::format_number(simulated[k].force[i]));
+    }
   }
   for (size_t i = 0; i < target.travel.size(); ++i) {
     out += fmt::format("target,{},{}\n", core::format_number(target.travel[i] * 1e3),
@@ -92,26 +104,63 @@ std::string curve_csv(const calibrate::Curve& simulated, const calibrate::Curve&
   return out;
 }
 
-std::string curve_svg(const std::string& title, const calibrate::Curve& simulated, const calibrate::Curve& target) {
+std::string curve_svg(const std::string& title, const std::vector<calibrate::Curve>& simulated,
+                      const calibrate::Curve& target) {
   report::PlotSpec plot;
   plot.title = title;
   plot.x_label = "die travel from first contact [mm]";
   plot.y_label = "die force [kN]";
-  report::Series sim{"simulated", {}, {}, "#1f77b4", false, false};
-  for (size_t i = 0; i < simulated.travel.size(); ++i) {
-    sim.x.push_back(simulated.travel[i] * 1e3);
-    sim.y.push_back(simulated.force[i] * 1e-3);
+  static const char* const kColors[] = {"#1f77b4", "#2ca02c", "#9467bd", "#8c564b", "#e377c2", "#17becf"};
+  for (size_t k = 0; k < simulated.size(); ++k) {
+    report::Series sim{sim_label(k, simulated.size()), {}, {}, kColors[k % std::size(kColors)], false, false};
+    for (size_t i = 0; i < simulated[k].travel.size(); ++i) {
+      sim.x.push_back(simulated[k].travel[i] * 1e3);
+      sim.y.push_back(simulated[k].force[i] * 1e-3);
+    }
+    plot.series.push_back(sim);
   }
   report::Series tgt{"target (Table A1)", {}, {}, "#d62728", false, true};
   for (size_t i = 0; i < target.travel.size(); ++i) {
     tgt.x.push_back(target.travel[i] * 1e3);
     tgt.y.push_back(target.force[i] * 1e-3);
   }
-  plot.series = {sim, tgt};
+  // The bilinear curve nearest to the (first) simulated one: how far its shape is from any
+  // bilinear target (docs/calibration.md, "The shape floor").
+  const auto best = calibrate::best_bilinear(simulated.front());
+  plot.series.push_back(tgt);
+  if (best.slope1 > 0 && best.slope2 > 0) {
+    report::Series bil{fmt::format("nearest bilinear ({:.1f} %)", 100 * best.floor), {}, {}, "#7f7f7f", false, true};
+    const auto c = calibrate::curve_of(best);
+    for (size_t i = 0; i < c.travel.size(); ++i) {
+      bil.x.push_back(c.travel[i] * 1e3);
+      bil.y.push_back(c.force[i] * 1e-3);
+    }
+    plot.series.push_back(bil);
+  }
   return report::line_plot(plot);
 }
 
-void write_curve(const fs::path& folder, const std::string& title, const calibrate::Curve& simulated,
+/// Mean and sample standard deviation (0 for one value).
+std::pair<double, double> mean_sd(const std::vector<double>& v) {
+  double mean = 0;
+  for (double x : v) mean += x / static_cast<double>(v.size());
+  double ss = 0;
+  for (double x : v) ss += (x - mean) * (x - mean);
+  return {mean, v.size() > 1 ? std::sqrt(ss / static_cast<double>(v.size() - 1)) : 0.0};
+}
+
+/// What the fit can reach with a curve of this shape (docs/calibration.md, "The shape floor").
+void print_shape(const calibrate::Curve& simulated, double target_ratio, const std::string& indent) {
+  const auto free = calibrate::best_bilinear(simulated);
+  const auto held = calibrate::best_bilinear(simulated, target_ratio);
+  fmt::print(
+      "{}shape: the nearest bilinear curve is {:.1f} % RMS from it (knee {:.2f} mm / {:.0f} N, slope ratio {:.2f}); "
+      "at the target's slope ratio {:.2f}: {:.1f} % (the floor of the error vs a bilinear target)\n",
+      indent, 100 * free.floor, free.knee.travel * 1e3, free.knee.force, free.slope2 / free.slope1, target_ratio,
+      100 * held.floor);
+}
+
+void write_curve(const fs::path& folder, const std::string& title, const std::vector<calibrate::Curve>& simulated,
                  const calibrate::Curve& target) {
   fs::create_directories(folder);
   core::write_file_atomic(folder / "curve.csv", curve_csv(simulated, target));
@@ -133,6 +182,8 @@ Runner add_calibrate_command(CLI::App& app) {
   auto* press = calibrate->add_subcommand("compression", "bulk compression test: 40 g in a 45 mm cup, die to 20 kN");
   auto* fit = calibrate->add_subcommand("fit", "fit k11 and F12 to the bulk curve with NLopt (resumes)");
   for (auto* sub : {bulk, press, fit}) add_common(sub, *args);
+  press->add_option("--seeds", args->seeds,
+                    "packings to press (insertion seeds 1..N, default 1); prints the error's mean and spread");
   fit->add_option("--measured", args->measured, "CSV of a measured curve (travel mm, force N) instead of Table A1");
   fit->add_option("--max-evals", args->max_evals,
                   "simulation budget of the fit (default: 6 smoke, 20 fast, 40 paper); a larger budget on a "
@@ -145,6 +196,9 @@ Runner add_calibrate_command(CLI::App& app) {
     auto context = make_context(*args, issues);
     if (args->max_evals < 0 || args->max_evals > 1000) {
       issues.push_back({"--max-evals", fmt::format("= {}: must be in 1..1000", args->max_evals)});
+    }
+    if (args->seeds < 1 || args->seeds > 20) {
+      issues.push_back({"--seeds", fmt::format("= {}: must be in 1..20", args->seeds)});
     }
     if (args->max_evals > 0) context.settings.fit_evaluations = args->max_evals;
     if (!issues.empty()) throw core::InputError(std::move(issues));
@@ -162,23 +216,41 @@ Runner add_calibrate_command(CLI::App& app) {
                    material.name, tag(context), r.mean / 1e3, r.spread / 1e3, r.per_seed.size(), seeds,
                    material.bulk_density_estimate / 1e3);
       } else if (press->parsed()) {
-        const auto r = calibrate::compression(material, context);
         const auto target = calibrate::target_curve(material);
+        const double target_ratio = calibrate::target_slope_ratio(material, std::nullopt);
+        std::vector<calibrate::Curve> curves;
+        std::vector<double> errors, floors;
+        for (int seed = 1; seed <= args->seeds; ++seed) {
+          const auto r = calibrate::compression(material, context, seed);
+          const auto knee = calibrate::fitted_knee(r.curve);
+          curves.push_back(r.curve);
+          errors.push_back(calibrate::curve_error(r.curve, target));
+          floors.push_back(calibrate::best_bilinear(r.curve, target_ratio).floor);
+          fmt::print(
+              "compression of {} ({}{}): {:.1f} g in the cup, bed {:.1f} mm, {:.0f} N at {:.2f} mm travel; knee "
+              "{:.2f} mm / {:.0f} N; error vs target {:.1f} % RMS\n",
+              material.name, tag(context), args->seeds > 1 ? fmt::format(", seed {}", seed) : "", r.charge_mass * 1e3,
+              r.bed_height * 1e3, r.curve.force.back(), r.curve.travel.back() * 1e3, knee.travel * 1e3, knee.force,
+              100 * errors.back());
+          print_shape(r.curve, target_ratio, args->seeds > 1 ? "  " : "");
+        }
+        if (args->seeds > 1) {
+          const auto [e_mean, e_sd] = mean_sd(errors);
+          const auto [f_mean, f_sd] = mean_sd(floors);
+          fmt::print(
+              "over {} seeds: error vs target {:.1f} +- {:.1f} % RMS (sd); floor at the target's slope ratio {:.1f} "
+              "+- {:.1f} %\n",
+              args->seeds, 100 * e_mean, 100 * e_sd, 100 * f_mean, 100 * f_sd);
+        }
         const fs::path folder = context.out / material.name / fmt::format("compression-{}", tag(context));
-        write_curve(folder, fmt::format("Bulk compression of {} ({})", material.name, tag(context)), r.curve, target);
-        const auto knee = calibrate::fitted_knee(r.curve);
-        fmt::print(
-            "compression of {} ({}): {:.1f} g in the cup, bed {:.1f} mm, {:.0f} N at {:.2f} mm travel; knee "
-            "{:.2f} mm / {:.0f} N; error vs target {:.1f} % RMS\n",
-            material.name, tag(context), r.charge_mass * 1e3, r.bed_height * 1e3, r.curve.force.back(),
-            r.curve.travel.back() * 1e3, knee.travel * 1e3, knee.force, 100 * calibrate::curve_error(r.curve, target));
+        write_curve(folder, fmt::format("Bulk compression of {} ({})", material.name, tag(context)), curves, target);
         fmt::print("curve: {} and {}\n", (folder / "curve.csv").string(), (folder / "curve.svg").string());
       } else {
         const auto r = calibrate::fit(material, context, fit_options);
         const auto target = fit_options.measured ? *fit_options.measured : calibrate::target_curve(material);
         const fs::path folder = r.material_file.parent_path();
         write_curve(folder, fmt::format("Fitted bulk compression of {} ({})", material.name, tag(context)),
-                    r.best_curve, target);
+                    {r.best_curve}, target);
         fmt::print("fit of {} ({}): k11 = {:.5g} N/m, F12 = {:.5g} N, ratio {:.4g} ({}), e {} fixed\n", material.name,
                    tag(context), r.fitted.particle.k11, r.fitted.particle.f12, r.fitted.particle.ratio,
                    args->free_ratio ? "fitted" : "fixed", r.fitted.particle.restitution);
@@ -189,6 +261,7 @@ Runner add_calibrate_command(CLI::App& app) {
             "{:.0f} N\n",
             r.knee.travel * 1e3, r.knee.force, material.p12_new.travel * 1e3, material.p12_new.force,
             material.p12.travel * 1e3, material.p12.force);
+        print_shape(r.best_curve, calibrate::target_slope_ratio(material, fit_options.measured), "  ");
         fmt::print("  new material file: {} (copy it over {} to use it)\n", r.material_file.string(),
                    material.file.string());
         fmt::print("  curve: {}\n", (folder / "curve.svg").string());

@@ -35,6 +35,19 @@ awk -F, '$1 == "simulated" { n++; if ($3 > top) top = $3; if ($3 < top - dip) di
   pass "force rises monotonically with travel" || { fail "force rises monotonically with travel"; grep simulated "$csv" | head -50; }
 grep -q "^<svg" "${csv%.csv}.svg" && grep -q "target (Table A1)" "${csv%.csv}.svg" && pass "curve.svg shows the target" ||
   fail "curve.svg shows the target"
+# The shape floor: the error against the target (a bilinear curve at its slope ratio) is not
+# below the error against the nearest bilinear curve at that ratio.
+err=$(sed -n 's/.*error vs target \([0-9.]*\) % RMS$/\1/p' "$work/press.txt")
+floor=$(sed -n "s/.*at the target's slope ratio [0-9.]*: \([0-9.]*\) %.*/\1/p" "$work/press.txt")
+[[ -n "$err" && -n "$floor" ]] && awk -v e="$err" -v f="$floor" 'BEGIN { exit !(f > 0 && f <= e + 0.05) }' &&
+  grep -q "nearest bilinear" "${csv%.csv}.svg" && pass "the shape floor ($floor %) is at most the error ($err %)" ||
+  { fail "shape floor ('$floor') vs error ('$err')"; cat "$work/press.txt"; }
+
+# Two packings: seed 1 is the run above (re-used), seed 2 a new one; both curves are kept.
+"$designer" calibrate compression --material pe-hd-virgin --fidelity smoke --seeds 2 --out "$out" > "$work/press2.txt" 2>&1
+[[ $? -eq 0 ]] && grep -q "^over 2 seeds: error vs target [0-9.]* +- [0-9.]* % RMS" "$work/press2.txt" &&
+  grep -q "^simulated seed 2," "$csv" && grep -q "re-used" "$work/press2.txt" &&
+  pass "--seeds 2 presses a second packing and reports the spread" || { fail "--seeds 2"; cat "$work/press2.txt"; }
 
 # --- fit and resume -------------------------------------------------------------------
 shipped_sum=$(sha256sum "$source_dir/materials/pe-hd-virgin.toml")
@@ -55,9 +68,10 @@ grep -q "(0 run now)" "$work/refit.txt" && pass "a repeated fit re-uses every fi
   fail "fit journal"
 
 # --- bad input: exit 2, nothing run ---------------------------------------------------
-"$designer" calibrate compression --material pe-hd-virgin --fidelity fine --shape cube --out "$work/bad" > "$work/bad.txt" 2>&1
+"$designer" calibrate compression --material pe-hd-virgin --fidelity fine --shape cube --seeds 0 --out "$work/bad" > "$work/bad.txt" 2>&1
 [[ $? -eq 2 ]] && grep -q -- "--fidelity = fine: unknown fidelity (allowed: smoke, fast, paper)" "$work/bad.txt" &&
-  grep -q -- "--shape = cube: unknown shape" "$work/bad.txt" && [[ ! -e "$work/bad" ]] &&
+  grep -q -- "--shape = cube: unknown shape" "$work/bad.txt" && grep -q -- "--seeds = 0: must be in 1..20" "$work/bad.txt" &&
+  [[ ! -e "$work/bad" ]] &&
   pass "bad options: exit 2, every problem named, nothing written" || { fail "bad options"; cat "$work/bad.txt"; }
 "$designer" calibrate bulk-density --material pvc --fidelity smoke --out "$work/bad" > "$work/bad.txt" 2>&1
 [[ $? -eq 2 ]] && grep -q -- "--material = pvc: unknown material" "$work/bad.txt" && pass "unknown material: exit 2" ||

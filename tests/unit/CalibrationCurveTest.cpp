@@ -53,6 +53,37 @@ TEST(CalibrationCurve, KneeOfABilinearCurveIsFound) {
   EXPECT_NEAR(knee.force, 6182, 100);
 }
 
+TEST(CalibrationCurve, ABilinearCurveHasNoShapeFloor) {
+  const auto m = pe_virgin();
+  const auto t = target_curve(m, 20e3, 201);
+  const double ratio = target_slope_ratio(m, std::nullopt);
+  EXPECT_NEAR(ratio, 8.10, 0.01);  // docs/physics.md §4: K12 is this slope ratio
+  for (const auto& b : {best_bilinear(t), best_bilinear(t, ratio)}) {
+    EXPECT_LT(b.floor, 0.002);
+    EXPECT_NEAR(b.knee.travel, 11.04e-3, 0.1e-3);
+    EXPECT_NEAR(b.slope2 / b.slope1, ratio, 0.1);
+  }
+}
+
+TEST(CalibrationCurve, ACurvedBulkCurveCannotMatchABilinearTargetBetterThanItsFloor) {
+  // A smoothly stiffening curve like the simulated ones: F = a·x + b·x³ up to 20 kN.
+  const auto m = pe_virgin();
+  const auto t = target_curve(m);
+  Curve curved;
+  for (int i = 0; i <= 300; ++i) {
+    const double x = 15e-3 * i / 300;
+    curved.travel.push_back(x);
+    curved.force.push_back(3e5 * x + 4.5e12 * x * x * x);
+  }
+  const auto free = best_bilinear(curved);
+  const auto held = best_bilinear(curved, target_slope_ratio(m, std::nullopt));
+  EXPECT_GT(free.floor, 0.02);
+  EXPECT_GE(held.floor, free.floor - 1e-9);  // one parameter fewer
+  // The target is one of the bilinear curves of the held ratio: its error is not below the floor.
+  EXPECT_GE(curve_error(curved, t), held.floor - 1e-9);
+  EXPECT_NEAR(curve_error(curved, curve_of(free)), free.floor, 1e-12);
+}
+
 TEST(CalibrationCurve, MeasuredCurveFromCsvAndItsErrors) {
   const auto dir = std::filesystem::temp_directory_path();
   const auto good = dir / ("designer-curve-" + std::to_string(::getpid()) + ".csv");
