@@ -7,6 +7,8 @@
 #include <cmath>
 #include <filesystem>
 #include <numbers>
+#include <stdexcept>
+#include <string>
 
 #include "designer/core/Error.hpp"
 #include "designer/geometry/ClosedForm.hpp"
@@ -27,6 +29,10 @@ constexpr double kFlatTol = 1e-6;  // mm: a face is planar at a coordinate withi
 // the closed form (32: 1e-4, 16: 8e-4) while the flight/root fuse, the slowest CAD step,
 // takes ~40 % less time than at 32.
 constexpr int kHelixPointsPerTurn = 24;
+/// How far a lofted screw's surface may reach past its tip radius, mm: 2.5 % of the smallest
+/// clearance (0.2 mm), as the property test allows every screw. Sound lofts reach 0–3 µm
+/// past it at either degree (random seed 117: 2.6 µm); the bulges this catches are 0.1 mm.
+constexpr double kTipBulge = 5e-3;
 // Sections per loft of a lofted screw (lofted_screw): four turns.
 constexpr int kSectionsPerLoft = 4 * kHelixPointsPerTurn;
 /// Relative tolerance of the screw's OCC volume against its closed form: the helix is a
@@ -408,7 +414,7 @@ int swept_screw(const params::FeedZoneSpec& spec, double limit, const core::Oper
 // that z with the flights' lands on it: flight k covers the angles [a_k - land, a_k],
 // a_k = 2 pi (z / lead + k / n), so every section is the one before it turned about the
 // axis, with the local root radius. The flights run to both ends of the screw.
-int lofted_screw(const params::FeedZoneSpec& spec, double limit, const core::OperationLog& log) {
+int lofted_screw_with(const params::FeedZoneSpec& spec, int max_degree, double limit, const core::OperationLog& log) {
   const auto& screw = spec.screw;
   const int n = screw.flights;
   const double r_tip = params::screw_tip_diameter(spec) / 2 * kMm;
@@ -468,7 +474,7 @@ int lofted_screw(const params::FeedZoneSpec& spec, double limit, const core::Ope
       for (int piece = 0; piece < pieces; ++piece) {
         const auto first = wires.begin() + steps * piece / pieces, last = wires.begin() + steps * (piece + 1) / pieces;
         vectorpair lateral;
-        occ::addThruSections(std::vector<int>(first, last + 1), lateral, -1, false, false);
+        occ::addThruSections(std::vector<int>(first, last + 1), lateral, -1, false, false, max_degree);
         for (const auto& [dim, tag] : lateral) {
           if (dim == 2) faces.push_back(tag);
         }
@@ -481,6 +487,68 @@ int lofted_screw(const params::FeedZoneSpec& spec, double limit, const core::Ope
     const int shell = occ::addSurfaceLoop(faces, -1, true);
     return occ::addVolume({shell});
   });
+}
+
+/// The largest distance from the z axis of a volume's faces, mm, sampled on lines of each
+/// face's parameters: a loft's face runs through its sections in one parameter (the one
+/// along which z changes) and bulges between them, so that parameter is sampled finely
+/// along a few lines of the other.
+double largest_radius(int volume) {
+  vectorpair faces;
+  gmsh::model::getBoundary({{3, volume}}, faces, false, false, false);
+  constexpr int kFine = 400;  // a four-turn loft has 96 sections: 4 samples between them
+  constexpr int kLines = 4;   // the tip lands are narrow; a flank peaks at its edge (a line)
+  double r_max = 0;
+  for (const auto& [dim, tag] : faces) {
+    const int face = std::abs(tag);
+    // The end caps are trimmed planes, whose parameters span more than the face; they lie
+    // inside the sections' wires anyway.
+    std::string type;
+    gmsh::model::getType(2, face, type);
+    if (type == "Plane") continue;
+    std::vector<double> lo, hi;
+    gmsh::model::getParametrizationBounds(2, face, lo, hi);
+    const auto at = [&](int axis, double t) { return lo[axis] + (hi[axis] - lo[axis]) * t; };
+    std::vector<double> corners;  // (0,0), (1,0), (0,1): which parameter changes z?
+    gmsh::model::getValue(2, face, {at(0, 0), at(1, 0), at(0, 1), at(1, 0), at(0, 0), at(1, 1)}, corners);
+    const int along = std::abs(corners[5] - corners[2]) >= std::abs(corners[8] - corners[2]) ? 0 : 1;
+    std::vector<double> uv;
+    uv.reserve(2 * (kFine + 1) * (kLines + 1));
+    for (int i = 0; i <= kFine; ++i) {
+      for (int j = 0; j <= kLines; ++j) {
+        const double fine = at(along, 1.0 * i / kFine), across = at(1 - along, 1.0 * j / kLines);
+        uv.insert(uv.end(), {along == 0 ? fine : across, along == 0 ? across : fine});
+      }
+    }
+    std::vector<double> xyz;
+    gmsh::model::getValue(2, face, uv, xyz);
+    for (size_t k = 0; k + 2 < xyz.size(); k += 3) r_max = std::max(r_max, std::hypot(xyz[k], xyz[k + 1]));
+  }
+  return r_max;
+}
+
+// OCC's loft approximates the sections by B-spline surfaces of up to degree 8; for a few
+// screws that approximation bulges between its first sections (random seed 138 of the
+// geometry property test, two flights on a 41 mm bore: 0.14 mm past the tip radius, a
+// quarter of its clearance). Cubic lofts did not bulge on any design tried, but cost 10–20 %
+// more time (three flights: 4.4 s against 3.6 s), so they are the fallback, not the default.
+int lofted_screw(const params::FeedZoneSpec& spec, double limit, const core::OperationLog& log) {
+  const double r_tip = params::screw_tip_diameter(spec) / 2 * kMm;
+  for (const int max_degree : {-1, 3}) {
+    const int volume = lofted_screw_with(spec, max_degree, limit, log);
+    occ::synchronize();
+    const double excess =
+        log.run("sample the lofted screw's radius", limit, [&] { return largest_radius(volume); }) - r_tip;
+    if (excess <= kTipBulge) return volume;
+    if (max_degree == 3) {
+      throw core::DesignError(
+          fmt::format("the lofted screw reaches {:.3f} mm past its tip radius of {:.3f} mm "
+                      "(allowed: {} mm)",
+                      excess, r_tip, kTipBulge));
+    }
+    occ::remove({{3, volume}}, true);
+  }
+  throw std::logic_error("unreachable");
 }
 
 PartOutput build_screw(const params::FeedZoneSpec& spec, const CadOptions& options, const core::OperationLog& log) {

@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <numbers>
@@ -211,12 +212,6 @@ TEST_P(FeedZoneMeshes, AreClosedCleanAndMatchTheCadAndTheClosedForm) {
     }
     if (m.name == "screw") {
       EXPECT_NEAR(*m.volume / geometry::screw_volume(spec), 1.0, mesh::kVolumeTolerance);
-      // The swept flight follows a spline helix through 24 points a turn, which bulges by up to
-      // a micrometre (random seed 162 of 280: 0.8 um). A lofted screw's tip surface is a spline
-      // through the sections' arcs (geometry/FeedZoneCad.cpp), which bulges more; 0.02 mm is
-      // 10 % of the smallest clearance (random seed 138 of 280 reaches 67 um past it: not fixed).
-      const double tip_tolerance = params::screw_is_swept(spec) ? 5e-6 : 2e-5;
-      EXPECT_LE(m.bbox_max[0], params::screw_tip_diameter(spec) / 2 + tip_tolerance);
     }
   }
   EXPECT_EQ(names, (std::vector<std::string>{"bore_solid", "barrel_bore", "hopper_solid", "hopper_walls", "outlet",
@@ -232,7 +227,18 @@ TEST_P(FeedZoneMeshes, AreClosedCleanAndMatchTheCadAndTheClosedForm) {
       continue;
     }
     ASSERT_TRUE(fs::exists(stl)) << stl;
-    EXPECT_EQ(mesh::read_mesh(stl).triangles.size(), m.triangles) << m.name;
+    const auto read = mesh::read_mesh(stl);
+    EXPECT_EQ(read.triangles.size(), m.triangles) << m.name;
+    if (m.name == "screw") {
+      // No vertex of the screw beyond its tip radius, at any angle: the barrel's clearance is
+      // 0.2 mm at the least. The swept flight follows a spline helix through 24 points a turn,
+      // which bulges by up to a micrometre (random seed 162 of 280: 0.8 um); a lofted screw's
+      // tip is a spline surface through its sections (random seed 138 bulged 0.14 mm before
+      // geometry/FeedZoneCad.cpp checked it).
+      double r_max = 0;
+      for (const auto& v : read.vertices) r_max = std::max(r_max, std::hypot(v[0], v[1]));
+      EXPECT_LE(r_max, params::screw_tip_diameter(spec) / 2 + 5e-6);
+    }
   }
   for (const char* part : {"barrel", "screw", "hopper"}) {
     EXPECT_EQ(fs::exists(dir / "cad" / (std::string(part) + ".step")), options.step) << part;
