@@ -33,7 +33,7 @@ struct CalibrateArgs {
   double timeout_s = 3600;
   int ranks = 1;
   int max_evals = 0;  // fit: 0 = the fidelity's budget
-  int seeds = 1;      // compression: packings (insertion seeds 1..seeds)
+  int seeds = 1;      // compression: packings to press; bulk-density (when given): cups to fill
 };
 
 void add_common(CLI::App* command, CalibrateArgs& a) {
@@ -184,6 +184,7 @@ Runner add_calibrate_command(CLI::App& app) {
   for (auto* sub : {bulk, press, fit}) add_common(sub, *args);
   press->add_option("--seeds", args->seeds,
                     "packings to press (insertion seeds 1..N, default 1); prints the error's mean and spread");
+  bulk->add_option("--seeds", args->seeds, "cups to fill (seeds 1..N; default: 2 smoke, 3 fast, 5 paper)");
   fit->add_option("--measured", args->measured, "CSV of a measured curve (travel mm, force N) instead of Table A1");
   fit->add_option("--max-evals", args->max_evals,
                   "simulation budget of the fit (default: 6 smoke, 20 fast, 40 paper); a larger budget on a "
@@ -200,6 +201,7 @@ Runner add_calibrate_command(CLI::App& app) {
     if (args->seeds < 1 || args->seeds > 20) {
       issues.push_back({"--seeds", fmt::format("= {}: must be in 1..20", args->seeds)});
     }
+    if (bulk->count("--seeds") > 0) context.settings.bulk_density_seeds = args->seeds;
     if (args->max_evals > 0) context.settings.fit_evaluations = args->max_evals;
     if (!issues.empty()) throw core::InputError(std::move(issues));
     const auto material = load(*args);

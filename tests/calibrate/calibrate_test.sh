@@ -22,6 +22,10 @@ rho=$(sed -n 's/^bulk density of .*: \([0-9.]*\) g\/cm3 +- .*/\1/p' "$work/bulk.
 [[ $status -eq 0 && -n "$rho" ]] && awk -v r="$rho" 'BEGIN { exit !(r > 0.35 && r < 0.75) }' &&
   pass "bulk density $rho g/cm3 is plausible" || { fail "bulk density (exit $status, '$rho')"; cat "$work/bulk.txt" "$work/bulk.err"; }
 
+"$designer" calibrate bulk-density --material pe-hd-regrind --fidelity smoke --seeds 1 --out "$out" > "$work/bulk1.txt" 2>&1
+grep -q "(sd over 1 seeds: " "$work/bulk1.txt" && grep -q "re-used" "$work/bulk1.txt" &&
+  pass "--seeds 1 fills one cup (the first seed's, re-used)" || { fail "bulk-density --seeds 1"; cat "$work/bulk1.txt"; }
+
 # --- compression ---------------------------------------------------------------------
 "$designer" calibrate compression --material pe-hd-virgin --fidelity smoke --out "$out" > "$work/press.txt" 2>&1
 status=$?
