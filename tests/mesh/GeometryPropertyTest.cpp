@@ -119,6 +119,33 @@ std::vector<Case> corner_cases() {
   to_outlet.barrel.length = params::groove_end(to_outlet.barrel);
   to_outlet.screw.length = to_outlet.barrel.length;
   cases.push_back({"wide_grooves_to_the_outlet", to_outlet});
+  // Two flights whose loft at OCC's default degree bulges 0.14 mm past the tip radius at
+  // z = 2 mm (random seed 138 of 280 found it): the screw is lofted again, cubic
+  // (geometry/FeedZoneCad.cpp lofted_screw). Every value as the seed drew it.
+  params::FeedZoneSpec bulge;
+  bulge.barrel.d = 41.171533957819186e-3;
+  bulge.barrel.d_z_max = 49.70906150670344e-3;
+  bulge.barrel.phi_z = 10.832400401877305 * kDeg;
+  bulge.barrel.filling_length = 66.21397874983194e-3;
+  bulge.barrel.length = 126.98225453537309e-3;
+  bulge.barrel.wall_thickness = 10.296288898308065e-3;
+  bulge.barrel.grooves.count = 1;
+  bulge.barrel.grooves.width = 1.230871822035835e-3;
+  bulge.barrel.grooves.depth = 1.5853733695891443e-3;
+  bulge.barrel.grooves.length_beyond_cone = 28.459179950629288e-3;
+  bulge.hopper.opening_length = 49.05945135306796e-3;
+  bulge.hopper.opening_width = 24.45709163115683e-3;
+  bulge.hopper.height = 53.95777694109101e-3;
+  bulge.hopper.top_length = 105.11996537199926e-3;
+  bulge.hopper.top_width = 47.359134347569054e-3;
+  bulge.screw.flights = 2;
+  bulge.screw.pitch = 36.61432285970332e-3;
+  bulge.screw.flight_depth = 5.543235282959883e-3;
+  bulge.screw.flight_width = 4.880289514791443e-3;
+  bulge.screw.clearance = 0.5538496008598216e-3;
+  bulge.screw.length = 117.58553905205405e-3;
+  bulge.mesh.max_size = 7.6387865264073405e-3;
+  cases.push_back({"two_flights_whose_default_loft_bulges", bulge});
   return cases;
 }
 

@@ -75,5 +75,7 @@ grep -q ',failed,.*SLURM job [0-9]* ended without an exit record' "$work/cancell
   [[ $(grep -c ',failed,' "$work/cancelled/evaluations.csv") -eq 1 ]] &&
   grep -Eq ',(ok|not_steady|jammed),' "$work/cancelled/evaluations.csv" && [[ $status -eq 3 ]] &&
   pass "a cancelled job is recorded as failed (exit 3), the other evaluation finishes" ||
-  { fail "cancelled job (exit $status)"; cat "$work/cancel.txt"; cat "$work/cancelled/evaluations.csv"; }
+  { fail "cancelled job (exit $status)"; cat "$work/cancel.txt"; cat "$work/cancelled/evaluations.csv"
+    # For the flake of 2026-12-18 (the cancelled evaluation later listed as ok): what ran.
+    ls -la "$work"/cancelled/slurm/; tail -n 5 "$work"/cancelled/slurm/*.jobid "$work"/cancelled/logs/*.log; }
 finish
