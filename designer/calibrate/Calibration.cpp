@@ -224,13 +224,19 @@ BulkDensityResult bulk_density(const Material& m, const Context& c) {
     say(c, fmt::format("  {:.4f} g/cm3 ({} particles, {:.1f} s{})", rho / 1e3, result.particles.back(), r.wall_s,
                        r.reused ? ", re-used" : ""));
   }
-  double sum = 0;
-  for (double x : result.per_seed) sum += x;
-  result.mean = sum / static_cast<double>(result.per_seed.size());
-  double sq = 0;
-  for (double x : result.per_seed) sq += (x - result.mean) * (x - result.mean);
-  result.spread = result.per_seed.size() > 1 ? std::sqrt(sq / static_cast<double>(result.per_seed.size() - 1)) : 0;
+  const auto [mean, spread] = mean_and_spread(result.per_seed);
+  result.mean = mean;
+  result.spread = spread;
   return result;
+}
+
+MeanSpread mean_and_spread(const std::vector<double>& values) {
+  MeanSpread r;
+  for (double x : values) r.mean += x / static_cast<double>(values.size());
+  double sq = 0;
+  for (double x : values) sq += (x - r.mean) * (x - r.mean);
+  r.spread = values.size() > 1 ? std::sqrt(sq / static_cast<double>(values.size() - 1)) : 0;
+  return r;
 }
 
 CompressionResult compression(const Material& m, const Context& c, int seed) {

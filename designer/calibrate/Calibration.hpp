@@ -66,6 +66,12 @@ struct CompressionResult {
 
 [[nodiscard]] CompressionResult compression(const materials::Material& material, const Context& context, int seed = 1);
 
+/// Mean and sample standard deviation of per-seed values (spread 0 for one value).
+struct MeanSpread {
+  double mean = 0, spread = 0;
+};
+[[nodiscard]] MeanSpread mean_and_spread(const std::vector<double>& values);
+
 /// The target bulk curve: origin → P12 → P3 of the material, sampled up to `force_max`.
 [[nodiscard]] Curve target_curve(const materials::Material& material, double force_max = 20e3, int samples = 41);
 

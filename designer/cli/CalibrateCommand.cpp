@@ -140,19 +140,9 @@ std::string curve_svg(const std::string& title, const std::vector<calibrate::Cur
   return report::line_plot(plot);
 }
 
-/// Mean and sample standard deviation (0 for one value).
-std::pair<double, double> mean_sd(const std::vector<double>& v) {
-  double mean = 0;
-  for (double x : v) mean += x / static_cast<double>(v.size());
-  double ss = 0;
-  for (double x : v) ss += (x - mean) * (x - mean);
-  return {mean, v.size() > 1 ? std::sqrt(ss / static_cast<double>(v.size() - 1)) : 0.0};
-}
-
 /// What the fit can reach with a curve of this shape (docs/calibration.md, "The shape floor").
-void print_shape(const calibrate::Curve& simulated, double target_ratio, const std::string& indent) {
-  const auto free = calibrate::best_bilinear(simulated);
-  const auto held = calibrate::best_bilinear(simulated, target_ratio);
+void print_shape(const calibrate::Bilinear& free, const calibrate::Bilinear& held, double target_ratio,
+                 const std::string& indent) {
   fmt::print(
       "{}shape: the nearest bilinear curve is {:.1f} % RMS from it (knee {:.2f} mm / {:.0f} N, slope ratio {:.2f}); "
       "at the target's slope ratio {:.2f}: {:.1f} % (the floor of the error vs a bilinear target)\n",
@@ -224,21 +214,22 @@ Runner add_calibrate_command(CLI::App& app) {
         std::vector<double> errors, floors;
         for (int seed = 1; seed <= args->seeds; ++seed) {
           const auto r = calibrate::compression(material, context, seed);
-          const auto knee = calibrate::fitted_knee(r.curve);
+          const auto free = calibrate::best_bilinear(r.curve);
+          const auto held = calibrate::best_bilinear(r.curve, target_ratio);
           curves.push_back(r.curve);
           errors.push_back(calibrate::curve_error(r.curve, target));
-          floors.push_back(calibrate::best_bilinear(r.curve, target_ratio).floor);
           fmt::print(
               "compression of {} ({}{}): {:.1f} g in the cup, bed {:.1f} mm, {:.0f} N at {:.2f} mm travel; knee "
               "{:.2f} mm / {:.0f} N; error vs target {:.1f} % RMS\n",
               material.name, tag(context), args->seeds > 1 ? fmt::format(", seed {}", seed) : "", r.charge_mass * 1e3,
-              r.bed_height * 1e3, r.curve.force.back(), r.curve.travel.back() * 1e3, knee.travel * 1e3, knee.force,
-              100 * errors.back());
-          print_shape(r.curve, target_ratio, args->seeds > 1 ? "  " : "");
+              r.bed_height * 1e3, r.curve.force.back(), r.curve.travel.back() * 1e3, free.knee.travel * 1e3,
+              free.knee.force, 100 * errors.back());
+          floors.push_back(held.floor);
+          print_shape(free, held, target_ratio, args->seeds > 1 ? "  " : "");
         }
         if (args->seeds > 1) {
-          const auto [e_mean, e_sd] = mean_sd(errors);
-          const auto [f_mean, f_sd] = mean_sd(floors);
+          const auto [e_mean, e_sd] = calibrate::mean_and_spread(errors);
+          const auto [f_mean, f_sd] = calibrate::mean_and_spread(floors);
           fmt::print(
               "over {} seeds: error vs target {:.1f} +- {:.1f} % RMS (sd); floor at the target's slope ratio {:.1f} "
               "+- {:.1f} %\n",
@@ -263,7 +254,8 @@ Runner add_calibrate_command(CLI::App& app) {
             "{:.0f} N\n",
             r.knee.travel * 1e3, r.knee.force, material.p12_new.travel * 1e3, material.p12_new.force,
             material.p12.travel * 1e3, material.p12.force);
-        print_shape(r.best_curve, calibrate::target_slope_ratio(material, fit_options.measured), "  ");
+        print_shape(r.shape, r.shape_at_target_ratio, calibrate::target_slope_ratio(material, fit_options.measured),
+                    "  ");
         fmt::print("  new material file: {} (copy it over {} to use it)\n", r.material_file.string(),
                    material.file.string());
         fmt::print("  curve: {}\n", (folder / "curve.svg").string());
