@@ -26,7 +26,8 @@ struct SimulateArgs {
   std::string out;  // default results/<study name>
   std::string library;
   int ranks = 1;
-  double timeout_s = 0;  // 0: the fidelity's default
+  double timeout_s = 0;               // 0: the fidelity's default
+  std::vector<std::string> settings;  // name=value changes to the fidelity's preset
 };
 
 }  // namespace
@@ -42,6 +43,9 @@ Runner add_simulate_command(CLI::App& app) {
   command->add_option("--timeout", args->timeout_s,
                       "wall-clock limit of the run, s (default 30 min smoke, 3 h fast, 14 days paper)");
   command->add_option("--out", args->out, "results folder (default results/<study name>)");
+  std::string setting_help = "change one setting of the fidelity preset (repeatable; to measure a simplification):";
+  for (const auto& line : conveying::setting_help()) setting_help += "\n  " + line;
+  command->add_option("--setting", args->settings, setting_help)->take_all();
   command->add_option("--library", args->library, "material folder (default: $DESIGNER_MATERIALS or materials/)");
 
   return [args] {
@@ -53,6 +57,11 @@ Runner add_simulate_command(CLI::App& app) {
     const auto evaluation = flags.check(issues);
     request.shape = evaluation.shape;
     request.settings = conveying::settings_for(evaluation.fidelity);
+    for (const auto& assignment : args->settings) {
+      if (auto problem = conveying::apply_setting(request.settings, assignment); !problem.empty()) {
+        issues.push_back({"--setting", std::move(problem)});
+      }
+    }
     if (args->ranks < 1 || args->ranks > 1024) {
       issues.push_back({"--ranks", fmt::format("= {}: must be in 1..1024", args->ranks)});
     }
@@ -80,8 +89,11 @@ Runner add_simulate_command(CLI::App& app) {
       fmt::print("{}\n", line);
       std::fflush(stdout);
     };
-    fmt::print("designer simulate: study '{}', {} ({}), {} fidelity, {} rpm, seed {}, {} rank{}\n", study.name,
-               request.material.name, materials::shape_name(request.shape), flags.fidelity,
+    std::string changed;
+    for (const auto& assignment : request.settings.changed) changed += (changed.empty() ? " (" : ", ") + assignment;
+    if (!changed.empty()) changed += ")";
+    fmt::print("designer simulate: study '{}', {} ({}), {} fidelity{}, {} rpm, seed {}, {} rank{}\n", study.name,
+               request.material.name, materials::shape_name(request.shape), flags.fidelity, changed,
                core::format_number(request.rpm), request.seed, args->ranks, args->ranks == 1 ? "" : "s");
     core::install_interrupt_handler();
     conveying::Result r;

@@ -5,6 +5,7 @@
 #include <unistd.h>
 #include <algorithm>
 #include <cctype>
+#include <charconv>
 #include <chrono>
 #include <cmath>
 #include <ctime>
@@ -344,7 +345,8 @@ json settings_json(const Settings& s) {
           {"jam_revolutions", s.jam_revolutions},
           {"spinup_revolutions", s.spinup_revolutions},
           {"spinup_speed_factor", s.spinup_speed_factor},
-          {"max_leak_share", s.max_leak_share}};
+          {"max_leak_share", s.max_leak_share},
+          {"changed_from_preset", s.changed}};
 }
 
 json metrics_json(const Result& r, const Request& q) {
@@ -353,6 +355,7 @@ json metrics_json(const Result& r, const Request& q) {
           {"material", q.material.name},
           {"shape", std::string(materials::shape_name(q.shape))},
           {"fidelity", std::string(params::fidelity_name(q.settings.fidelity))},
+          {"fidelity_changed", q.settings.changed},
           {"rpm", q.rpm},
           {"seed", q.seed},
           {"m_rev_g", r.m_rev * 1e3},
@@ -393,11 +396,12 @@ std::string series_csv(const Result& r, double rpm) {
 std::string series_svg(const Result& r, const Request& q) {
   const double period = revolution_period(q.rpm);
   report::PlotSpec plot;
-  plot.title = fmt::format("{} ({}, {}, {} rpm): {}", q.material.name, materials::shape_name(q.shape),
-                           params::fidelity_name(q.settings.fidelity), format_number(q.rpm),
-                           r.status == Status::ok
-                               ? fmt::format("m_rev = {:.3f} ± {:.3f} g/rev", r.m_rev * 1e3, r.m_rev_half_width * 1e3)
-                               : std::string(status_name(r.status)));
+  std::string fidelity(params::fidelity_name(q.settings.fidelity));
+  for (size_t i = 0; i < q.settings.changed.size(); ++i) fidelity += (i == 0 ? " with " : ", ") + q.settings.changed[i];
+  plot.title = fmt::format(
+      "{} ({}, {}, {} rpm): {}", q.material.name, materials::shape_name(q.shape), fidelity, format_number(q.rpm),
+      r.status == Status::ok ? fmt::format("m_rev = {:.3f} ± {:.3f} g/rev", r.m_rev * 1e3, r.m_rev_half_width * 1e3)
+                             : std::string(status_name(r.status)));
   plot.x_label = "screw revolutions";
   plot.legend_left = true;
   plot.y_label = "cumulative outflow / 10 [g]   and   rate [g/rev]";
@@ -537,6 +541,82 @@ Settings settings_for(Fidelity fidelity) {
       break;
   }
   return s;
+}
+
+namespace {
+
+// A setting apply_setting can change: its name, range, unit factor (the name's unit to the
+// field's SI one), and the field. Only settings that change the case, so that a changed run
+// has its own run folder (the stopping rules are not in the case, hence not here).
+struct SettingField {
+  const char* name;
+  const char* meaning;
+  double lo, hi;
+  double to_si;
+  double Settings::*real;
+  int Settings::*count;
+};
+
+const std::vector<SettingField>& setting_fields() {
+  static const std::vector<SettingField> fields = {
+      {"section_beyond_cone_mm", "grooved bore kept beyond the cone; paper: the design's whole length", 5, 2000, 1e-3,
+       &Settings::section_beyond_cone, nullptr},
+      {"hopper_height_mm", "funnel height; paper: the design's hopper", 5, 1000, 1e-3, &Settings::hopper_height,
+       nullptr},
+      {"filling_length_mm", "filling-zone length; paper: the design's", 10, 1000, 1e-3, &Settings::filling_length,
+       nullptr},
+      {"points_per_circle", "mesh edges per full circle on curved faces; paper: the design's (40)", 8, 360, 1, nullptr,
+       &Settings::points_per_circle},
+      {"stiffness_scale", "factor on the calibrated k11 and F12; paper: 1", 1e-6, 1, 1, &Settings::stiffness_scale,
+       nullptr},
+      {"dt_fraction", "time step as a fraction of the contact time; paper: 0.05", 0.005, 0.3, 1, &Settings::dt_fraction,
+       nullptr},
+      {"spinup_revolutions", "turns at the spin-up speed before the time axis; paper: 0", 0, 10, 1,
+       &Settings::spinup_revolutions, nullptr},
+  };
+  return fields;
+}
+
+}  // namespace
+
+std::vector<std::string> setting_help() {
+  std::vector<std::string> lines;
+  for (const auto& f : setting_fields()) {
+    lines.push_back(fmt::format("{}={}..{} or paper: {}", f.name, format_number(f.lo), format_number(f.hi), f.meaning));
+  }
+  return lines;
+}
+
+std::string apply_setting(Settings& settings, const std::string& assignment) {
+  const auto eq = assignment.find('=');
+  const std::string name = assignment.substr(0, eq);
+  const auto& fields = setting_fields();
+  const auto field = std::find_if(fields.begin(), fields.end(), [&](const auto& f) { return name == f.name; });
+  if (field == fields.end() || eq == std::string::npos) {
+    std::string names;
+    for (const auto& f : fields) names += (names.empty() ? "" : ", ") + std::string(f.name);
+    return fmt::format("= {}: expected name=value or name=paper with a name of {}", assignment, names);
+  }
+  const std::string text = assignment.substr(eq + 1);
+  if (text == "paper") {
+    const Settings paper = settings_for(Fidelity::paper);
+    if (field->real != nullptr) settings.*(field->real) = paper.*(field->real);
+    if (field->count != nullptr) settings.*(field->count) = paper.*(field->count);
+  } else {
+    double value = 0;
+    const auto [end, error] = std::from_chars(text.data(), text.data() + text.size(), value);
+    const bool integral = field->count == nullptr || value == std::floor(value);
+    if (error != std::errc() || end != text.data() + text.size() || !(value >= field->lo && value <= field->hi) ||
+        !integral) {
+      return fmt::format("= {}: {} must be {} in {}..{}, or paper", assignment, field->name,
+                         field->count != nullptr ? "a whole number" : "a number", format_number(field->lo),
+                         format_number(field->hi));
+    }
+    if (field->real != nullptr) settings.*(field->real) = value * field->to_si;
+    if (field->count != nullptr) settings.*(field->count) = static_cast<int>(value);
+  }
+  settings.changed.push_back(assignment);
+  return {};
 }
 
 params::FeedZoneSpec simulated_design(const params::FeedZoneSpec& design, const Settings& s) {

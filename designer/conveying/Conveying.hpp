@@ -46,9 +46,22 @@ struct Settings {
   /// flight into the screw), as a share of those through it, above which the evaluation
   /// is "lost atoms", not a number: softened contacts let the odd particle through.
   double max_leak_share = 0.02;
+  /// Settings changed from the preset by name (apply_setting), as given: recorded with the
+  /// result, so that a run with one simplification undone says so.
+  std::vector<std::string> changed;
 };
 
 [[nodiscard]] Settings settings_for(params::Fidelity fidelity);
+
+/// Changes one setting of a preset: "name=value", or "name=paper" for the paper preset's
+/// value. It is how one simplification of `fast` is measured against `paper` on the same
+/// design (docs/conveying.md). Only settings that change the LIGGGHTS case can be changed,
+/// so a changed run never re-uses a run folder of the preset. Returns what is wrong (the
+/// names or the range allowed), or an empty string.
+[[nodiscard]] std::string apply_setting(Settings& settings, const std::string& assignment);
+
+/// "name=value" for each setting apply_setting knows, with its allowed range and meaning.
+[[nodiscard]] std::vector<std::string> setting_help();
 
 /// The default wall-clock limit of one run: far beyond a normal run of the preset (its
 /// revolution limit ends it), so that only a hung engine meets it.

@@ -81,6 +81,10 @@ engines_here() { for p in $(pgrep -f liggghts-designer); do readlink "/proc/$p/c
 "$designer" simulate --material pe-hd-virgin --phi 95 --out "$work/bad" > "$work/bad3.txt" 2>&1
 [[ $? -eq 2 ]] && grep -q "phi_z_deg" "$work/bad3.txt" && grep -q "95" "$work/bad3.txt" && [[ ! -e "$work/bad" ]] &&
   pass "a design out of range (--phi 95) exits 2 and names the parameter" || { fail "design range"; cat "$work/bad3.txt"; }
+"$designer" simulate --material pe-hd-virgin --setting stiffness_scale=3 --out "$work/bad" > "$work/bad4.txt" 2>&1
+[[ $? -eq 2 ]] && grep -q -- "--setting = stiffness_scale=3: stiffness_scale must be a number in 1e-06..1, or paper" \
+  "$work/bad4.txt" && [[ ! -e "$work/bad" ]] &&
+  pass "a changed preset setting out of range exits 2, named with its range" || { fail "bad --setting"; cat "$work/bad4.txt"; }
 "$designer" simulate --material pe-hd-nothing --out "$work/bad" > "$work/bad2.txt" 2>&1
 [[ $? -eq 2 ]] && grep -q "pe-hd-nothing" "$work/bad2.txt" && [[ ! -e "$work/bad" ]] &&
   pass "an unknown material exits 2 and names it" || { fail "unknown material"; cat "$work/bad2.txt"; }

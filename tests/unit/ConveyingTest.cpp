@@ -122,6 +122,43 @@ TEST(Conveying, FidelityCutsTheSectionButKeepsTheFeedZone) {
   EXPECT_DOUBLE_EQ(paper.hopper.height, design.hopper.height);
 }
 
+TEST(Conveying, OneSettingOfAPresetCanBeChangedOrSetToThePapersValue) {
+  params::FeedZoneSpec design;
+  Settings s = settings_for(params::Fidelity::fast);
+  EXPECT_EQ(apply_setting(s, "points_per_circle=40"), "");
+  EXPECT_EQ(apply_setting(s, "section_beyond_cone_mm=paper"), "");
+  EXPECT_EQ(apply_setting(s, "stiffness_scale=5e-4"), "");
+  EXPECT_EQ(s.points_per_circle, 40);
+  EXPECT_DOUBLE_EQ(s.stiffness_scale, 5e-4);
+  EXPECT_EQ(s.changed,
+            (std::vector<std::string>{"points_per_circle=40", "section_beyond_cone_mm=paper", "stiffness_scale=5e-4"}));
+  const auto changed = simulated_design(design, s);
+  EXPECT_DOUBLE_EQ(changed.barrel.length, design.barrel.length);  // the paper's section: the whole design
+  EXPECT_EQ(changed.mesh.points_per_circle, 40);
+  EXPECT_LT(changed.hopper.height, design.hopper.height);  // untouched: still fast's funnel
+  EXPECT_DOUBLE_EQ(s.dt_fraction, settings_for(params::Fidelity::fast).dt_fraction);
+
+  // A changed setting is a different case (its own run folder), the same one the same case.
+  const fs::path dir = temp_dir("setting");
+  const fs::path geometry = fake_geometry(dir);
+  auto base = smoke_request(), stiffer = smoke_request(), same = smoke_request();
+  EXPECT_EQ(apply_setting(stiffer.settings, "stiffness_scale=1e-4"), "");
+  EXPECT_EQ(apply_setting(same.settings, "dt_fraction=0.15"), "");  // smoke's own value
+  EXPECT_NE(conveying_case(base, geometry).fingerprint(), conveying_case(stiffer, geometry).fingerprint());
+  EXPECT_EQ(conveying_case(base, geometry).fingerprint(), conveying_case(same, geometry).fingerprint());
+  fs::remove_all(dir);
+
+  // Bad assignments name what is allowed and leave the settings alone.
+  Settings t = settings_for(params::Fidelity::fast);
+  EXPECT_NE(apply_setting(t, "ci_target=0.01").find("section_beyond_cone_mm"), std::string::npos);
+  EXPECT_NE(apply_setting(t, "points_per_circle").find("name=value"), std::string::npos);
+  EXPECT_NE(apply_setting(t, "points_per_circle=12.5").find("a whole number in 8..360"), std::string::npos);
+  EXPECT_NE(apply_setting(t, "stiffness_scale=2").find("1e-06..1"), std::string::npos);
+  EXPECT_NE(apply_setting(t, "dt_fraction=fast").find("dt_fraction"), std::string::npos);
+  EXPECT_TRUE(t.changed.empty());
+  EXPECT_EQ(t.points_per_circle, 16);
+}
+
 TEST(Conveying, FreeAreaIsTheAnnulusLessTheFlightsPlusGroovesAtTheOutlet) {
   params::FeedZoneSpec d;  // D 35, root 25, flight 3.5 of 35 pitch; grooves end before the outlet
   const double annulus = M_PI / 4 * (35e-3 * 35e-3 - 25e-3 * 25e-3);
