@@ -370,6 +370,7 @@ json metrics_json(const Result& r, const Request& q) {
           {"window_revolutions", {r.window_start_rev, r.window_end_rev}},
           {"batches", r.estimate.batches},
           {"drift_half_widths", r.estimate.drift},
+          {"trend_t", r.estimate.trend_t},
           {"particles_in_domain", r.particles},
           {"outflow_particles_per_rev", r.outflow_particles_per_rev},
           {"screw_particles_per_rev", r.screw_particles_per_rev},
@@ -573,6 +574,9 @@ const std::vector<SettingField>& setting_fields() {
        nullptr},
       {"spinup_revolutions", "turns at the spin-up speed before the time axis; paper: 0", 0, 10, 1,
        &Settings::spinup_revolutions, nullptr},
+      // The longest run is in the case (its sample count), unlike the rest of the stop rule.
+      {"max_revolutions", "the run stops here at the latest; paper: 32 (19.2 s at 100 rpm)", 1, 1000, 1,
+       &Settings::max_revolutions, nullptr},
   };
   return fields;
 }

@@ -1,5 +1,7 @@
 #include "designer/metrics/SteadyState.hpp"
 
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <cmath>
 #include <numeric>
@@ -44,6 +46,15 @@ double t975(int dof) {
   if (dof < 1) return INFINITY;
   if (dof <= 30) return table[dof];
   return 1.959964 + 2.37 / dof;  // asymptotic, within 0.1 % beyond 30
+}
+
+double t995(int dof) {
+  static const double table[] = {0,     63.657, 9.925, 5.841, 4.604, 4.032, 3.707, 3.499, 3.355, 3.250, 3.169,
+                                 3.106, 3.055,  3.012, 2.977, 2.947, 2.921, 2.898, 2.878, 2.861, 2.845, 2.831,
+                                 2.819, 2.807,  2.797, 2.787, 2.779, 2.771, 2.763, 2.756, 2.750};
+  if (dof < 1) return INFINITY;
+  if (dof <= 30) return table[dof];
+  return 2.575829 + 4.92 / dof;  // (z^3 + z) / 4 dof: within 0.4 % beyond 30
 }
 
 SteadyEstimate estimate_steady(const std::vector<double>& x, int max_batches, int min_batch_size) {
@@ -96,6 +107,31 @@ SteadyEstimate estimate_steady(const std::vector<double>& x, int max_batches, in
   if (std::abs(e.drift) > 3.0) {
     e.reason = "drift (the steady window's halves differ beyond their confidence)";
     return e;
+  }
+  // Trend: the halves' test above measures the difference against the batch spread, which a
+  // steady ramp inflates itself (a linear ramp gives about 1.9 half-widths at 8 batches, so
+  // it passed: the full 360 mm section, 2026-12-20, rose from 4.1 to 6.7 g/rev over its
+  // window and was "ok"). The slope of a line through the batch means is measured against
+  // the scatter about that line instead, and counts when it is significant at 99 % and
+  // moves the mean across the window by more than the interval (steady runs of 2026-12-20:
+  // |t| <= 1.5; that ramp: t = 12.8).
+  if (batches >= 4) {
+    const double centre = (batches - 1) / 2.0;
+    double sxx = 0, sxy = 0;
+    for (int j = 0; j < batches; ++j) {
+      sxx += (j - centre) * (j - centre);
+      sxy += (j - centre) * (means[j] - m);
+    }
+    const double slope = sxy / sxx;
+    double residual = 0;
+    for (int j = 0; j < batches; ++j) residual += std::pow(means[j] - m - slope * (j - centre), 2);
+    const double se = std::sqrt(residual / (batches - 2) / sxx);
+    e.trend_t = se > 0 ? slope / se : (slope == 0 ? 0 : INFINITY);
+    if (std::abs(e.trend_t) > t995(batches - 2) && std::abs(slope) * batches > e.half_width) {
+      e.reason = fmt::format("drift (the steady window's mean moves by {:.3g} across it, beyond its interval)",
+                             slope * batches);
+      return e;
+    }
   }
   e.steady = true;
   return e;

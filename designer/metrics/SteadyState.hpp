@@ -18,6 +18,7 @@ struct SteadyEstimate {
   double half_width = 0;  ///< 95 % confidence half-width of the mean (batch means)
   int batches = 0;        ///< batches used for the interval
   double drift = 0;       ///< second-half mean minus first-half mean, in units of the half-width
+  double trend_t = 0;     ///< slope of the batch means over its standard error (Student's t)
 
   [[nodiscard]] double relative_half_width() const { return mean != 0 ? half_width / std::abs(mean) : 0; }
 };
@@ -30,11 +31,16 @@ struct SteadyEstimate {
 /// Student's t quantile t_{0.975, dof} (two-sided 95 %).
 [[nodiscard]] double t975(int dof);
 
+/// Student's t quantile t_{0.995, dof} (two-sided 99 %).
+[[nodiscard]] double t995(int dof);
+
 /// The steady-state estimate of a series of per-interval values (e.g. mass per revolution).
 /// Up to `max_batches` batches of equal size form the interval (10 by default), each at
 /// least `min_batch_size` samples long (2 by default; one screw revolution for sub-revolution
 /// samples, so that the flight's pulsation averages out within a batch); a drift of more
-/// than 3 half-widths between the window's halves is not steady.
+/// than 3 half-widths between the window's halves is not steady, nor is a trend of the batch
+/// means that is significant (99 %) and moves the mean across the window by more than the
+/// interval.
 [[nodiscard]] SteadyEstimate estimate_steady(const std::vector<double>& x, int max_batches = 10,
                                              int min_batch_size = 2);
 

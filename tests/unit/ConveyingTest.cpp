@@ -144,6 +144,10 @@ TEST(Conveying, OneSettingOfAPresetCanBeChangedOrSetToThePapersValue) {
   auto base = smoke_request(), stiffer = smoke_request(), same = smoke_request();
   EXPECT_EQ(apply_setting(stiffer.settings, "stiffness_scale=1e-4"), "");
   EXPECT_EQ(apply_setting(same.settings, "dt_fraction=0.15"), "");  // smoke's own value
+  auto longer = smoke_request();
+  EXPECT_EQ(apply_setting(longer.settings, "max_revolutions=paper"), "");
+  EXPECT_DOUBLE_EQ(longer.settings.max_revolutions, 32);
+  EXPECT_NE(conveying_case(base, geometry).fingerprint(), conveying_case(longer, geometry).fingerprint());
   EXPECT_NE(conveying_case(base, geometry).fingerprint(), conveying_case(stiffer, geometry).fingerprint());
   EXPECT_EQ(conveying_case(base, geometry).fingerprint(), conveying_case(same, geometry).fingerprint());
   fs::remove_all(dir);

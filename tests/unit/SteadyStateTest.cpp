@@ -50,6 +50,25 @@ TEST(SteadyState, DriftIsNotSteady) {
   EXPECT_FALSE(e.reason.empty());
 }
 
+TEST(SteadyState, RampAfterAStartUpIsADriftNotAValue) {
+  // As the full 360 mm section did (2026-12-20): nothing for 4 revolutions, a jump, then a
+  // rise of 4 to 6.7 g/rev over the rest, at 4 samples per revolution.
+  auto x = noisy(64, 0, 0.4, 7);
+  for (size_t i = 0; i < x.size(); ++i) {
+    x[i] = i < 16 ? 0 : x[i] + 4 + 2.7 * static_cast<double>(i - 16) / 48;
+  }
+  const auto e = estimate_steady(x, 10, 4);
+  EXPECT_FALSE(e.steady);
+  EXPECT_NE(e.reason.find("drift"), std::string::npos) << e.reason;
+  EXPECT_GT(e.trend_t, t995(e.batches - 2));
+  // The same window without the rise is steady, its trend insignificant.
+  auto flat = noisy(64, 0, 0.4, 7);
+  for (size_t i = 0; i < flat.size(); ++i) flat[i] = i < 16 ? 0 : flat[i] + 5;
+  const auto f = estimate_steady(flat, 10, 4);
+  EXPECT_TRUE(f.steady) << f.reason;
+  EXPECT_LT(std::abs(f.trend_t), t995(f.batches - 2));
+}
+
 TEST(SteadyState, SeriesStillRisingHasNoSteadyState) {
   std::vector<double> x(100);
   for (size_t i = 0; i < x.size(); ++i) x[i] = 1.0 - std::exp(-static_cast<double>(i) / 200.0);
@@ -82,6 +101,9 @@ TEST(SteadyState, IncrementsPerRevolutionOfACumulativeMass) {
 }
 
 TEST(SteadyState, StudentQuantiles) {
+  EXPECT_NEAR(t995(3), 5.841, 1e-3);
+  EXPECT_NEAR(t995(30), 2.750, 1e-3);
+  EXPECT_NEAR(t995(1000), 2.582, 2e-3);
   EXPECT_NEAR(t975(1), 12.706, 1e-3);
   EXPECT_NEAR(t975(9), 2.262, 1e-3);
   EXPECT_NEAR(t975(60), 2.000, 3e-3);
