@@ -114,7 +114,7 @@ SteadyEstimate estimate_steady(const std::vector<double>& x, int max_batches, in
   // window and was "ok"). The slope of a line through the batch means is measured against
   // the scatter about that line instead, and counts when it is significant at 99 % and
   // moves the mean across the window by more than the interval (steady runs of 2026-12-20:
-  // |t| <= 1.5; that ramp: t = 12.8).
+  // |t| <= 2.0; that ramp: t = 12.8).
   if (batches >= 4) {
     const double centre = (batches - 1) / 2.0;
     double sxx = 0, sxy = 0;
