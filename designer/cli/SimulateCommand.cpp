@@ -89,9 +89,8 @@ Runner add_simulate_command(CLI::App& app) {
       fmt::print("{}\n", line);
       std::fflush(stdout);
     };
-    std::string changed;
-    for (const auto& assignment : request.settings.changed) changed += (changed.empty() ? " (" : ", ") + assignment;
-    if (!changed.empty()) changed += ")";
+    std::string changed = conveying::changed_description(request.settings);
+    if (!changed.empty()) changed = " (" + changed + ")";
     fmt::print("designer simulate: study '{}', {} ({}), {} fidelity{}, {} rpm, seed {}, {} rank{}\n", study.name,
                request.material.name, materials::shape_name(request.shape), flags.fidelity, changed,
                core::format_number(request.rpm), request.seed, args->ranks, args->ranks == 1 ? "" : "s");

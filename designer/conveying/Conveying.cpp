@@ -1,11 +1,11 @@
 #include "designer/conveying/Conveying.hpp"
 
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 
 #include <unistd.h>
 #include <algorithm>
 #include <cctype>
-#include <charconv>
 #include <chrono>
 #include <cmath>
 #include <ctime>
@@ -398,7 +398,7 @@ std::string series_svg(const Result& r, const Request& q) {
   const double period = revolution_period(q.rpm);
   report::PlotSpec plot;
   std::string fidelity(params::fidelity_name(q.settings.fidelity));
-  for (size_t i = 0; i < q.settings.changed.size(); ++i) fidelity += (i == 0 ? " with " : ", ") + q.settings.changed[i];
+  if (const auto changed = changed_description(q.settings); !changed.empty()) fidelity += " with " + changed;
   plot.title = fmt::format(
       "{} ({}, {}, {} rpm): {}", q.material.name, materials::shape_name(q.shape), fidelity, format_number(q.rpm),
       r.status == Status::ok ? fmt::format("m_rev = {:.3f} ± {:.3f} g/rev", r.m_rev * 1e3, r.m_rev_half_width * 1e3)
@@ -583,6 +583,10 @@ const std::vector<SettingField>& setting_fields() {
 
 }  // namespace
 
+std::string changed_description(const Settings& settings) {
+  return fmt::format("{}", fmt::join(settings.changed, ", "));
+}
+
 std::vector<std::string> setting_help() {
   std::vector<std::string> lines;
   for (const auto& f : setting_fields()) {
@@ -607,11 +611,10 @@ std::string apply_setting(Settings& settings, const std::string& assignment) {
     if (field->real != nullptr) settings.*(field->real) = paper.*(field->real);
     if (field->count != nullptr) settings.*(field->count) = paper.*(field->count);
   } else {
-    double value = 0;
-    const auto [end, error] = std::from_chars(text.data(), text.data() + text.size(), value);
+    const auto parsed = core::parse_number(text);
+    const double value = parsed.value_or(NAN);
     const bool integral = field->count == nullptr || value == std::floor(value);
-    if (error != std::errc() || end != text.data() + text.size() || !(value >= field->lo && value <= field->hi) ||
-        !integral) {
+    if (!(value >= field->lo && value <= field->hi) || !integral) {
       return fmt::format("= {}: {} must be {} in {}..{}, or paper", assignment, field->name,
                          field->count != nullptr ? "a whole number" : "a number", format_number(field->lo),
                          format_number(field->hi));

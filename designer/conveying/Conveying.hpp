@@ -60,6 +60,9 @@ struct Settings {
 /// names or the range allowed), or an empty string.
 [[nodiscard]] std::string apply_setting(Settings& settings, const std::string& assignment);
 
+/// The settings changed from the preset, "a=1, b=paper"; empty when none were.
+[[nodiscard]] std::string changed_description(const Settings& settings);
+
 /// "name=value" for each setting apply_setting knows, with its allowed range and meaning.
 [[nodiscard]] std::vector<std::string> setting_help();
 

@@ -4,6 +4,7 @@
 
 #include <unistd.h>
 #include <cerrno>
+#include <charconv>
 #include <cstring>
 #include <fstream>
 #include <sstream>
@@ -16,6 +17,13 @@ namespace designer::core {
 std::string format_number(double value) {
   // {fmt}'s default format for double is the shortest round-trip representation.
   return fmt::format("{}", value);
+}
+
+std::optional<double> parse_number(std::string_view text) {
+  double value = 0;
+  const auto [end, error] = std::from_chars(text.data(), text.data() + text.size(), value);
+  if (text.empty() || error != std::errc() || end != text.data() + text.size()) return std::nullopt;
+  return value;
 }
 
 void write_file_atomic(const std::filesystem::path& path, std::string_view content) {

@@ -3,6 +3,7 @@
 // reads well in messages and generated files, and atomic file writes.
 
 #include <filesystem>
+#include <optional>
 #include <string>
 #include <string_view>
 
@@ -10,6 +11,10 @@ namespace designer::core {
 
 /// Shortest decimal text that reads back to the same double ("35", "0.3", "1e-06").
 [[nodiscard]] std::string format_number(double value);
+
+/// The number that is the whole text ("35", "-1e-3", "inf"), or nothing: no blanks, no
+/// trailing characters. Callers add their own limits (finite, whole, in range).
+[[nodiscard]] std::optional<double> parse_number(std::string_view text);
 
 /// Write a file under a temporary name in the same folder and rename it into place, so that
 /// a reader never sees half a file. Throws std::runtime_error naming the path on failure.

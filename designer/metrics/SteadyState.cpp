@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <numeric>
 
@@ -39,22 +40,38 @@ std::optional<size_t> mser5_truncation(const std::vector<double>& x) {
   return 5 * best;
 }
 
+namespace {
+
+// A two-sided Student t quantile: tabulated for 1..30 degrees of freedom, beyond that the
+// normal quantile z plus its first correction c / dof.
+struct TQuantile {
+  std::array<double, 31> table;  // [0] unused
+  double z, c;
+  [[nodiscard]] double at(int dof) const {
+    if (dof < 1) return INFINITY;
+    if (dof <= 30) return table[static_cast<size_t>(dof)];
+    return z + c / dof;
+  }
+};
+
+}  // namespace
+
 double t975(int dof) {
-  static const double table[] = {0,     12.706, 4.303, 3.182, 2.776, 2.571, 2.447, 2.365, 2.306, 2.262, 2.228,
-                                 2.201, 2.179,  2.160, 2.145, 2.131, 2.120, 2.110, 2.101, 2.093, 2.086, 2.080,
-                                 2.074, 2.069,  2.064, 2.060, 2.056, 2.052, 2.048, 2.045, 2.042};
-  if (dof < 1) return INFINITY;
-  if (dof <= 30) return table[dof];
-  return 1.959964 + 2.37 / dof;  // asymptotic, within 0.1 % beyond 30
+  static constexpr TQuantile q{
+      {0,     12.706, 4.303, 3.182, 2.776, 2.571, 2.447, 2.365, 2.306, 2.262, 2.228, 2.201, 2.179, 2.160, 2.145, 2.131,
+       2.120, 2.110,  2.101, 2.093, 2.086, 2.080, 2.074, 2.069, 2.064, 2.060, 2.056, 2.052, 2.048, 2.045, 2.042},
+      1.959964,
+      2.37};  // within 0.1 % beyond 30
+  return q.at(dof);
 }
 
 double t995(int dof) {
-  static const double table[] = {0,     63.657, 9.925, 5.841, 4.604, 4.032, 3.707, 3.499, 3.355, 3.250, 3.169,
-                                 3.106, 3.055,  3.012, 2.977, 2.947, 2.921, 2.898, 2.878, 2.861, 2.845, 2.831,
-                                 2.819, 2.807,  2.797, 2.787, 2.779, 2.771, 2.763, 2.756, 2.750};
-  if (dof < 1) return INFINITY;
-  if (dof <= 30) return table[dof];
-  return 2.575829 + 4.92 / dof;  // (z^3 + z) / 4 dof: within 0.4 % beyond 30
+  static constexpr TQuantile q{
+      {0,     63.657, 9.925, 5.841, 4.604, 4.032, 3.707, 3.499, 3.355, 3.250, 3.169, 3.106, 3.055, 3.012, 2.977, 2.947,
+       2.921, 2.898,  2.878, 2.861, 2.845, 2.831, 2.819, 2.807, 2.797, 2.787, 2.779, 2.771, 2.763, 2.756, 2.750},
+      2.575829,
+      4.92};  // (z^3 + z) / 4: within 0.4 % beyond 30
+  return q.at(dof);
 }
 
 SteadyEstimate estimate_steady(const std::vector<double>& x, int max_batches, int min_batch_size) {

@@ -3,7 +3,6 @@
 #include <fmt/format.h>
 
 #include <array>
-#include <charconv>
 #include <cmath>
 #include <numbers>
 
@@ -147,13 +146,10 @@ std::optional<double> parse_value(const ParameterInfo& info, std::string_view te
     return fail("true or false");
   }
   if (text == "nan" || text == "NaN") return std::nan("");
-  double value = 0;
-  const auto [end, error] = std::from_chars(text.data(), text.data() + text.size(), value);
-  if (error != std::errc() || end != text.data() + text.size()) {
-    return fail(info.type == ParameterType::count ? "an integer" : "a number");
-  }
-  if (info.type == ParameterType::count && value != std::floor(value)) return fail("an integer");
-  return value;
+  const auto value = core::parse_number(text);
+  if (!value) return fail(info.type == ParameterType::count ? "an integer" : "a number");
+  if (info.type == ParameterType::count && *value != std::floor(*value)) return fail("an integer");
+  return *value;
 }
 
 }  // namespace designer::params

@@ -2,10 +2,10 @@
 
 #include <fmt/format.h>
 
-#include <charconv>
 #include <cmath>
 
 #include "designer/core/Error.hpp"
+#include "designer/core/Text.hpp"
 
 namespace designer::params {
 namespace {
@@ -25,12 +25,9 @@ std::vector<double> parse_range(std::string_view spec, std::string_view where) {
   };
   const auto number = [&](std::string_view text) {
     text = trim(text);
-    double value = 0;
-    const auto [end, error] = std::from_chars(text.data(), text.data() + text.size(), value);
-    if (text.empty() || error != std::errc() || end != text.data() + text.size() || !std::isfinite(value)) {
-      throw fail(fmt::format("'{}' is not a number", text));
-    }
-    return value;
+    const auto value = core::parse_number(text);
+    if (!value || !std::isfinite(*value)) throw fail(fmt::format("'{}' is not a number", text));
+    return *value;
   };
 
   std::vector<double> values;
