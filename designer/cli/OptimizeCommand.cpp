@@ -160,14 +160,14 @@ Runner add_optimize_command(CLI::App& app) {
     base.sweep.clear();
     base.speeds_rpm.clear();  // the report's speeds do not change the search
     const std::vector<double> speeds = args->speeds.empty() ? study.speeds_rpm : speed_flag;
-    s.context =
-        fmt::format("{}\n{}\n{}\nshape={} fidelity={} rpm={}", params::dump_study(base),
-                    materials::dump_material(*virgin), materials::dump_material(*regrind),
-                    args->sweep.case_options.shape, args->sweep.case_options.fidelity, core::format_number(setup.rpm));
-    s.description =
-        fmt::format("{} fidelity, {} particles, {} rpm, {} and {}, {} rank{} per run",
-                    args->sweep.case_options.fidelity, args->sweep.case_options.shape, core::format_number(setup.rpm),
-                    virgin->name, regrind->name, setup.ranks, setup.ranks == 1 ? "" : "s");
+    // Without changed settings the context is what it was before they existed: older traces replay.
+    const std::string fidelity = study::fidelity_label(args->sweep.case_options.fidelity, setup.settings);
+    s.context = fmt::format("{}\n{}\n{}\nshape={} fidelity={} rpm={}", params::dump_study(base),
+                            materials::dump_material(*virgin), materials::dump_material(*regrind),
+                            args->sweep.case_options.shape, fidelity, core::format_number(setup.rpm));
+    s.description = fmt::format("{} fidelity, {} particles, {} rpm, {} and {}, {} rank{} per run", fidelity,
+                                args->sweep.case_options.shape, core::format_number(setup.rpm), virgin->name,
+                                regrind->name, setup.ranks, setup.ranks == 1 ? "" : "s");
 
     const study::StudyLock lock(setup.out);
     fmt::print("designer optimize: study '{}', {} over", study.name, s.description);
@@ -180,8 +180,8 @@ Runner add_optimize_command(CLI::App& app) {
 
     // The analytic estimate, fitted to the DEM values already in the results tree.
     const estimate::Settings analytic;
-    const auto fits = study::fit_to_results(setup.out, setup.materials, analytic, args->sweep.case_options.fidelity,
-                                            args->sweep.case_options.shape);
+    const auto fits =
+        study::fit_to_results(setup.out, setup.materials, analytic, fidelity, args->sweep.case_options.shape);
     std::string note = "Analytic estimate (docs/estimate.md): ";
     for (const auto& f : fits) {
       note += f.fit.points == 0 ? fmt::format("{} factor 1 (no DEM values to fit); ", f.material)
@@ -285,9 +285,8 @@ Runner add_optimize_command(CLI::App& app) {
       // A sweep of the same parameter at the same settings in this folder: its points join the plot.
       if (s.names.size() == 1 && fs::exists(setup.out / "sweep.json")) {
         const auto plan = study::load_plan(setup.out);
-        if (plan.axes.size() == 1 && plan.axes[0].key == s.names[0] &&
-            plan.fidelity == args->sweep.case_options.fidelity && plan.shape == args->sweep.case_options.shape &&
-            plan.rpm == setup.rpm && plan.seed == setup.seed) {
+        if (plan.axes.size() == 1 && plan.axes[0].key == s.names[0] && study::fidelity_label(plan) == fidelity &&
+            plan.shape == args->sweep.case_options.shape && plan.rpm == setup.rpm && plan.seed == setup.seed) {
           for (const auto& row : study::table(plan)) {
             if (row.evaluation.form == "regrind" && std::isfinite(row.r))
               input.sweep_points.emplace_back(row.evaluation.axis_values[0], row.r, row.r_ci);

@@ -51,7 +51,8 @@ Runner add_sweep_command(CLI::App& app) {
     fmt::print(
         "designer sweep: study '{}', {} design point{} x {} material{}, {} fidelity, {} particles, {} rpm -> {}/\n",
         study.name, points, points == 1 ? "" : "s", setup.materials.size(), setup.materials.size() == 1 ? "" : "s",
-        args->case_options.fidelity, args->case_options.shape, core::format_number(setup.rpm), setup.out.string());
+        study::fidelity_label(args->case_options.fidelity, setup.settings), args->case_options.shape,
+        core::format_number(setup.rpm), setup.out.string());
     for (const auto& axis : study.sweep) {
       std::string values;
       for (double v : axis.values) {
@@ -139,7 +140,7 @@ Runner add_status_command(CLI::App& app) {
       lines.push_back(fmt::format("  {:<28} {:<16} {:<10} {}", e.point_label, e.material, state, value));
     }
     fmt::print("study '{}' in {}/: {} evaluations ({} fidelity, {} particles)\n", plan.study_name, plan.out.string(),
-               rows.size(), plan.fidelity, plan.shape);
+               rows.size(), study::fidelity_label(plan), plan.shape);
     fmt::print("  {} finished with a value, {} without, {} running, {} waiting\n", ok, without, running, waiting);
     if (holder) {
       std::string eta = "after the first result";

@@ -22,6 +22,7 @@ struct SweepOptions {
   std::vector<std::string> set;      // key=value
   std::string materials;             // a,b (default: the study's)
   CaseOptions case_options;
+  std::vector<std::string> settings;  // name=value changes to the fidelity's preset
   std::string backend = "local";
   std::string partition;
   std::string out;

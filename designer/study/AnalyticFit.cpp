@@ -17,7 +17,7 @@ std::vector<MaterialFit> fit_to_results(const fs::path& out, const std::vector<m
   for (const auto& m : materials) fits.push_back({m.name, {}, {}, {}, {}});
   if (fs::exists(out / "sweep.json")) {
     const Plan plan = load_plan(out);
-    if ((!fidelity.empty() && plan.fidelity != fidelity) || (!shape.empty() && plan.shape != shape)) {
+    if ((!fidelity.empty() && fidelity_label(plan) != fidelity) || (!shape.empty() && plan.shape != shape)) {
       for (auto& f : fits) f.fit = estimate::fit_factor({}, {});
       return fits;
     }

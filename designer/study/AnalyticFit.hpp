@@ -22,8 +22,8 @@ struct MaterialFit {
 };
 
 /// One fit per material from the sweep in `out` (sweep.json and its run folders), if that
-/// sweep ran at `fidelity` with `shape` (empty: any); materials without DEM values get factor
-/// 1 and zero points. Reads files only.
+/// sweep ran at `fidelity` (as fidelity_label names it) with `shape` (empty: any); materials without DEM values get
+/// factor 1 and zero points. Reads files only.
 [[nodiscard]] std::vector<MaterialFit> fit_to_results(const std::filesystem::path& out,
                                                       const std::vector<materials::Material>& materials,
                                                       const estimate::Settings& settings,

@@ -127,10 +127,10 @@ std::string evaluations_csv(const Plan& p, const std::vector<Row>& rows) {
     out += csv_field(e.point_label);
     for (double value : e.axis_values) out += fmt::format(",{}", core::format_number(value));
     out += fmt::format(",{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n", csv_field(e.material),
-                       csv_field(e.polymer), csv_field(e.form), p.shape, p.fidelity, core::format_number(p.rpm), p.seed,
-                       o.status, csv_number(o.m_rev_g), csv_number(o.m_rev_ci_g), csv_number(o.mass_flow_kg_h),
-                       csv_number(o.eta), csv_number(o.revolutions), csv_number(row.r), csv_number(row.r_ci),
-                       csv_field(o.reason), csv_field(e.run_folder.string()));
+                       csv_field(e.polymer), csv_field(e.form), p.shape, csv_field(fidelity_label(p)),
+                       core::format_number(p.rpm), p.seed, o.status, csv_number(o.m_rev_g), csv_number(o.m_rev_ci_g),
+                       csv_number(o.mass_flow_kg_h), csv_number(o.eta), csv_number(o.revolutions), csv_number(row.r),
+                       csv_number(row.r_ci), csv_field(o.reason), csv_field(e.run_folder.string()));
   }
   return out;
 }

@@ -1,6 +1,7 @@
 #include "designer/study/Sweep.hpp"
 
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 
 #include <algorithm>
 #include <cctype>
@@ -48,6 +49,7 @@ json plan_json(const Plan& p) {
           {"axes", axes},
           {"shape", p.shape},
           {"fidelity", p.fidelity},
+          {"settings", p.settings},
           {"rpm", p.rpm},
           {"seed", p.seed},
           {"ranks", p.ranks},
@@ -108,6 +110,14 @@ std::string log_tail(const fs::path& log) {
 
 }  // namespace
 
+std::string fidelity_label(const std::string& fidelity, const std::vector<std::string>& settings) {
+  return settings.empty() ? fidelity : fmt::format("{} ({})", fidelity, fmt::join(settings, ", "));
+}
+
+std::string fidelity_label(const Plan& plan) {
+  return fidelity_label(plan.fidelity, plan.settings);
+}
+
 Plan plan_header(const SweepSetup& s) {
   Plan p;
   p.out = s.out;
@@ -116,6 +126,7 @@ Plan plan_header(const SweepSetup& s) {
   p.axes = s.study.sweep;
   p.shape = std::string(materials::shape_name(s.shape));
   p.fidelity = std::string(params::fidelity_name(s.fidelity));
+  p.settings = s.settings;
   p.backend = s.backend;
   p.rpm = s.rpm;
   p.seed = s.seed;
@@ -135,7 +146,14 @@ std::vector<Evaluation> plan_points(const SweepSetup& s, size_t first_point, con
   fs::create_directories(s.out / "points");
   conveying::Context context;
   context.out = s.out;
-  const auto settings = conveying::settings_for(s.fidelity);
+  auto settings = conveying::settings_for(s.fidelity);
+  for (const auto& assignment : s.settings) {
+    if (auto problem = conveying::apply_setting(settings, assignment); !problem.empty()) {
+      throw core::InputError("--setting", problem);
+    }
+  }
+  // Without changes the id is what it was before settings existed: older results still count.
+  const std::string changed = s.settings.empty() ? "" : " settings=" + conveying::changed_description(settings);
   const auto points = params::design_points(s.study);
   for (size_t i = 0; i < points.size(); ++i) {
     if (core::interrupted()) throw core::Interrupted{};
@@ -168,9 +186,9 @@ std::vector<Evaluation> plan_points(const SweepSetup& s, size_t first_point, con
       e.polymer = material.polymer;
       e.form = material.form;
       e.point_file = point_file;
-      e.id = core::content_hash(fmt::format("{}\n{}\nshape={} fidelity={} rpm={} seed={}", text,
+      e.id = core::content_hash(fmt::format("{}\n{}\nshape={} fidelity={} rpm={} seed={}{}", text,
                                             materials::dump_material(material), shape, fidelity,
-                                            core::format_number(s.rpm), s.seed));
+                                            core::format_number(s.rpm), s.seed, changed));
       conveying::Request request;
       request.design = spec;
       request.material = material;
@@ -222,6 +240,7 @@ Plan load_plan(const fs::path& out, const fs::path& plan_file) {
   for (const auto& axis : j.at("axes")) p.axes.push_back({axis.at("key"), axis.at("values")});
   p.shape = j.at("shape");
   p.fidelity = j.at("fidelity");
+  p.settings = j.value("settings", std::vector<std::string>{});
   p.backend = j.value("backend", "local");
   p.rpm = j.at("rpm");
   p.seed = j.at("seed");
@@ -271,6 +290,10 @@ jobs::Job evaluation_job(const Plan& p, const Evaluation& e) {
               "--ranks",    std::to_string(p.ranks),
               "--timeout",  core::format_number(p.timeout_s),
               "--out",      out.string()};
+  for (const auto& assignment : p.settings) {
+    job.argv.push_back("--setting");
+    job.argv.push_back(assignment);
+  }
   return job;
 }
 

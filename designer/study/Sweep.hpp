@@ -29,6 +29,9 @@ struct SweepSetup {
   std::vector<materials::Material> materials;
   materials::Shape shape = materials::Shape::sphere;
   params::Fidelity fidelity = params::Fidelity::fast;
+  /// Changes to the fidelity's preset, name=value as `designer simulate --setting` takes them
+  /// (checked before; applied to every evaluation and part of its id).
+  std::vector<std::string> settings;
   double rpm = 100;
   int seed = 1;
   int ranks = 1;                   ///< MPI ranks per evaluation
@@ -57,6 +60,7 @@ struct Plan {
   std::string study_name, description;
   std::vector<params::SweepAxis> axes;
   std::string shape, fidelity, backend;
+  std::vector<std::string> settings;  ///< the setup's changes to the fidelity's preset
   double rpm = 100;
   int seed = 1, ranks = 1, jobs = 1;
   double timeout_s = 0;
@@ -68,6 +72,11 @@ struct Plan {
 };
 
 using Say = std::function<void(const std::string&)>;
+
+/// "fast", or "fast (stiffness_scale=2e-3)" with changed settings: how reports, tables and
+/// progress name what one evaluation is, and what a fit or a sweep's points must match.
+[[nodiscard]] std::string fidelity_label(const std::string& fidelity, const std::vector<std::string>& settings);
+[[nodiscard]] std::string fidelity_label(const Plan& plan);
 
 /// Writes study.toml, points/*.toml and sweep.json into setup.out and builds the meshes of
 /// every design point (cached). A design point whose geometry fails is recorded, not fatal.

@@ -212,8 +212,8 @@ ReportFiles write_sweep_report(const Plan& p, const Say& say, bool want_pdf) {
   html += fmt::format(
       "<p class=\"note\">{} evaluations: {} with a value, {} without (failed, jammed or not steady), {} not run yet. "
       "Fidelity <b>{}</b>, {} particles, {} rpm, seed {}, engine {}. Built {}.</p>\n",
-      rows.size(), ok, failed, pending, xml_escape(p.fidelity), xml_escape(p.shape), core::format_number(p.rpm), p.seed,
-      xml_escape(engine_version), page::now_text());
+      rows.size(), ok, failed, pending, xml_escape(fidelity_label(p)), xml_escape(p.shape), core::format_number(p.rpm),
+      p.seed, xml_escape(engine_version), page::now_text());
 
   if (fs::exists(destination / "optimum" / "index.html")) {
     html += "<p>The optimiser's report on this study: <a href=\"optimum/index.html\">optimum/index.html</a>.</p>\n";
@@ -306,8 +306,8 @@ ReportFiles write_sweep_report(const Plan& p, const Say& say, bool want_pdf) {
       "<h2>How this was run</h2>\n<p class=\"note\">Command: <code>{}</code><br>Fidelity {} (docs/conveying.md), "
       "{} rank{} per evaluation, {} at once, backend {}. LIGGGHTS time {:.0f} s, evaluation time {:.0f} s in total "
       "(summed over evaluations, re-used ones with the time of the run that made them).</p>\n</body></html>\n",
-      xml_escape(p.command), xml_escape(p.fidelity), p.ranks, p.ranks == 1 ? "" : "s", p.jobs, xml_escape(p.backend),
-      engine_s, wall_s);
+      xml_escape(p.command), xml_escape(fidelity_label(p)), p.ranks, p.ranks == 1 ? "" : "s", p.jobs,
+      xml_escape(p.backend), engine_s, wall_s);
 
   for (const auto& [name, svg] : figures) core::write_file_atomic(dir / "figures" / name, svg);
   core::write_file_atomic(dir / "index.html", html);

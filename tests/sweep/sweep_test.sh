@@ -23,6 +23,7 @@ bad "a value twice" "listed twice" --phi 8,8
 bad "partition without SLURM" "--partition" --partition debug
 bad "unknown material" "--materials" --materials pe-hd-virgin,nylon
 bad "unknown backend" "--backend" --backend pbs
+bad "a setting out of range" "stiffness_scale must be a number in" --setting stiffness_scale=3
 
 # --- the reference sweep ------------------------------------------------------------------------
 ref=$work/ref
@@ -102,6 +103,25 @@ cmp -s "$ref/evaluations.csv" "$killed/evaluations.csv" && [[ $status -eq 0 ]] &
   [[ $(stat -c %Y "$first") == "$first_stamp" ]] &&
   pass "killed ${delay} s after the first result and run again: the same evaluations.csv ($before re-used, not re-run)" ||
   { fail "resume after kill (exit $status, $before re-used)"; diff "$ref/evaluations.csv" "$killed/evaluations.csv"; cat "$work/resumed.txt"; }
+
+# --- a changed preset: its own evaluations, named as such ---------------------------------------
+# In a copy of the reference tree, which holds the preset's run of this evaluation.
+cp -a "$ref" "$work/changed" && rm -f "$work/changed/.lock"*
+"$designer" "${args[@]}" --phi 8 --materials pe-hd-virgin --jobs 1 --setting spinup_revolutions=0 \
+  --out "$work/changed" --no-report > "$work/changed.txt" 2>&1
+status=$?
+python3 - "$work/changed" <<'PY' && [[ $status -eq 0 ]] &&
+import csv, json, sys
+out = sys.argv[1]
+rows = list(csv.DictReader(open(out + "/evaluations.csv")))
+assert len(rows) == 1 and rows[0]["status"] == "ok", rows
+assert rows[0]["fidelity"] == "smoke (spinup_revolutions=0)", rows[0]["fidelity"]
+metrics = json.load(open(out + "/" + rows[0]["run"] + "/metrics.json"))
+assert metrics["fidelity_changed"] == ["spinup_revolutions=0"], metrics.get("fidelity_changed")
+PY
+  grep -q "0 finished before, 1 to run" "$work/changed.txt" &&
+  pass "--setting spinup_revolutions=0: a new evaluation (not the preset's), named so in evaluations.csv and metrics.json" ||
+  { fail "sweep with a changed setting (exit $status)"; cat "$work/changed.txt"; cat "$work/changed/evaluations.csv"; }
 
 # --- a failed evaluation is recorded and the sweep goes on ---------------------------------
 # Fault injection: an engine wrapper that fails the regrind case and runs the real engine for

@@ -18,6 +18,7 @@
 #include "designer/report/LinePlot.hpp"
 #include "designer/study/Results.hpp"
 #include "designer/study/StudyLock.hpp"
+#include "designer/study/Sweep.hpp"
 
 namespace {
 
@@ -154,6 +155,37 @@ TEST(SweepResults, CsvIsDeterministicAndQuotesReasons) {
             std::string::npos)
       << csv;
   EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 7);
+}
+
+// A sweep at a changed preset (--setting) keeps its changes in sweep.json, hands them to
+// every job, and names them wherever the fidelity is named, so that its values are never
+// taken for the preset's.
+TEST(SweepPlan, ChangedSettingsReachTheJobsAndTheTable) {
+  TempDir dir;
+  auto plan = plan_with(dir.path, {12, 10.5, 9}, {0.2, 0.2, 0.2});
+  plan.settings = {"stiffness_scale=2e-3", "points_per_circle=paper"};
+  study::save_plan(plan);
+  const auto loaded = study::load_plan(dir.path);
+  EXPECT_EQ(loaded.settings, plan.settings);
+  EXPECT_EQ(study::fidelity_label(loaded), "smoke (stiffness_scale=2e-3, points_per_circle=paper)");
+
+  const auto argv = study::evaluation_job(loaded, loaded.evaluations[0]).argv;
+  std::vector<std::string> given;
+  for (size_t i = 0; i + 1 < argv.size(); ++i) {
+    if (argv[i] == "--setting") given.push_back(argv[i + 1]);
+  }
+  EXPECT_EQ(given, plan.settings);
+
+  const auto csv = study::evaluations_csv(loaded, study::table(loaded));
+  EXPECT_NE(csv.find(",sphere,\"smoke (stiffness_scale=2e-3, points_per_circle=paper)\",100,"), std::string::npos)
+      << csv;
+
+  // A plan without changes (and one written before settings existed) is the preset.
+  plan.settings.clear();
+  study::save_plan(plan);
+  EXPECT_TRUE(study::load_plan(dir.path).settings.empty());
+  EXPECT_EQ(study::fidelity_label(study::load_plan(dir.path)), "smoke");
+  for (const auto& arg : study::evaluation_job(plan, plan.evaluations[0]).argv) EXPECT_NE(arg, "--setting");
 }
 
 TEST(StudyFile, MaterialsList) {
