@@ -588,9 +588,17 @@ std::string changed_description(const Settings& settings) {
 }
 
 std::vector<std::string> setting_help() {
+  // The presets' own values, so that a user picks a change knowing what it changes from.
+  const auto preset_value = [](const SettingField& f, Fidelity fidelity) {
+    const Settings preset = settings_for(fidelity);
+    const double value = f.real != nullptr ? preset.*(f.real) / f.to_si : preset.*(f.count);
+    return value < 0 || (f.count != nullptr && value == 0) ? std::string("the design's") : format_number(value);
+  };
   std::vector<std::string> lines;
   for (const auto& f : setting_fields()) {
-    lines.push_back(fmt::format("{}={}..{} or paper: {}", f.name, format_number(f.lo), format_number(f.hi), f.meaning));
+    lines.push_back(fmt::format("{}={}..{} or paper: {}; smoke {}, fast {}", f.name, format_number(f.lo),
+                                format_number(f.hi), f.meaning, preset_value(f, Fidelity::smoke),
+                                preset_value(f, Fidelity::fast)));
   }
   return lines;
 }

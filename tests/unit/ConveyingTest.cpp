@@ -161,6 +161,14 @@ TEST(Conveying, OneSettingOfAPresetCanBeChangedOrSetToThePapersValue) {
   EXPECT_NE(apply_setting(t, "dt_fraction=fast").find("dt_fraction"), std::string::npos);
   EXPECT_TRUE(t.changed.empty());
   EXPECT_EQ(t.points_per_circle, 16);
+
+  // The help gives each preset's value in the setting's unit, so a change is chosen knowingly.
+  std::string help;
+  for (const auto& line : setting_help()) help += line + "\n";
+  EXPECT_NE(help.find("section_beyond_cone_mm=5..2000 or paper: "), std::string::npos) << help;
+  EXPECT_NE(help.find("; smoke 17.5, fast 35\n"), std::string::npos) << help;
+  EXPECT_NE(help.find("; smoke 1e-05, fast 0.00025\n"), std::string::npos) << help;
+  EXPECT_NE(help.find("; smoke 40, fast the design's\n"), std::string::npos) << help;
 }
 
 TEST(Conveying, FreeAreaIsTheAnnulusLessTheFlightsPlusGroovesAtTheOutlet) {
