@@ -13,6 +13,21 @@ void CaseOptions::add_to(CLI::App& command) {
   command.add_option("--seed", seed, "replicate number: every random seed derives from it (default 1)");
 }
 
+void add_setting_option(CLI::App& command, std::vector<std::string>& settings, const std::string& intro) {
+  std::string help = intro;
+  for (const auto& line : conveying::setting_help()) help += "\n  " + line;
+  command.add_option("--setting", settings, help)->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
+}
+
+void apply_setting_flags(conveying::Settings& preset, const std::vector<std::string>& settings,
+                         std::vector<core::Issue>& issues) {
+  for (const auto& assignment : settings) {
+    if (auto problem = conveying::apply_setting(preset, assignment); !problem.empty()) {
+      issues.push_back({"--setting", std::move(problem)});
+    }
+  }
+}
+
 CaseOptions::Case CaseOptions::check(std::vector<core::Issue>& issues) const {
   Case out;
   if (const auto parsed = materials::parse_shape(shape)) {

@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "designer/conveying/Conveying.hpp"
 #include "designer/core/Error.hpp"
 #include "designer/materials/Material.hpp"
 #include "designer/params/Fidelity.hpp"
@@ -32,5 +33,13 @@ struct CaseOptions {
   /// is allowed (the Case then holds defaults and must not be used).
   [[nodiscard]] Case check(std::vector<core::Issue>& issues) const;
 };
+
+/// The --setting option (name=value changes to the fidelity's preset): one help text, `intro`
+/// first, for every command that takes it.
+void add_setting_option(CLI::App& command, std::vector<std::string>& settings, const std::string& intro);
+
+/// Applies each --setting to `preset`; each bad one is an issue naming it and its range.
+void apply_setting_flags(conveying::Settings& preset, const std::vector<std::string>& settings,
+                         std::vector<core::Issue>& issues);
 
 }  // namespace designer::cli

@@ -43,9 +43,8 @@ Runner add_simulate_command(CLI::App& app) {
   command->add_option("--timeout", args->timeout_s,
                       "wall-clock limit of the run, s (default 30 min smoke, 3 h fast, 14 days paper)");
   command->add_option("--out", args->out, "results folder (default results/<study name>)");
-  std::string setting_help = "change one setting of the fidelity preset (repeatable; to measure a simplification):";
-  for (const auto& line : conveying::setting_help()) setting_help += "\n  " + line;
-  command->add_option("--setting", args->settings, setting_help)->take_all();
+  add_setting_option(*command, args->settings,
+                     "change one setting of the fidelity preset (repeatable; to measure a simplification):");
   command->add_option("--library", args->library, "material folder (default: $DESIGNER_MATERIALS or materials/)");
 
   return [args] {
@@ -57,11 +56,7 @@ Runner add_simulate_command(CLI::App& app) {
     const auto evaluation = flags.check(issues);
     request.shape = evaluation.shape;
     request.settings = conveying::settings_for(evaluation.fidelity);
-    for (const auto& assignment : args->settings) {
-      if (auto problem = conveying::apply_setting(request.settings, assignment); !problem.empty()) {
-        issues.push_back({"--setting", std::move(problem)});
-      }
-    }
+    apply_setting_flags(request.settings, args->settings, issues);
     if (args->ranks < 1 || args->ranks > 1024) {
       issues.push_back({"--ranks", fmt::format("= {}: must be in 1..1024", args->ranks)});
     }

@@ -8,7 +8,6 @@
 
 #include "Commands.hpp"
 #include "StudyOptions.hpp"
-#include "designer/conveying/Conveying.hpp"
 #include "designer/core/Error.hpp"
 #include "designer/core/Text.hpp"
 #include "designer/params/Parameters.hpp"
@@ -121,9 +120,7 @@ void SweepOptions::add_to(CLI::App& command, const std::string& varies) {
                      "materials to evaluate at every design point, comma-separated (default: the study's, "
                      "pe-hd-virgin,pe-hd-regrind)");
   case_options.add_to(command);
-  std::string setting_help = "change one setting of the fidelity preset for every evaluation (repeatable):";
-  for (const auto& line : conveying::setting_help()) setting_help += "\n  " + line;
-  command.add_option("--setting", settings, setting_help)->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
+  add_setting_option(command, settings, "change one setting of the fidelity preset for every evaluation (repeatable):");
   command.add_option("--ranks", ranks, "MPI ranks per evaluation (default 1)");
   command.add_option("--jobs", jobs, "evaluations at once (default: cores / ranks on this machine)");
   command.add_option("--backend", backend, "local | slurm (default local)");
@@ -169,11 +166,7 @@ SweepOptions::Prepared SweepOptions::prepare() {
   setup.shape = evaluation.shape;
   setup.fidelity = evaluation.fidelity;
   auto preset = conveying::settings_for(evaluation.fidelity);
-  for (const auto& assignment : settings) {
-    if (auto problem = conveying::apply_setting(preset, assignment); !problem.empty()) {
-      issues.push_back({"--setting", std::move(problem)});
-    }
-  }
+  apply_setting_flags(preset, settings, issues);
   setup.settings = settings;
   constexpr double kTimeoutMax = 30 * 86400.0;
   if (!(timeout_s >= 0 && timeout_s <= kTimeoutMax)) {
