@@ -269,6 +269,8 @@ Runner add_optimize_command(CLI::App& app) {
       fmt::print("no evaluated design has R: every evaluation failed (see {})\n",
                  (result.folder / "trace.csv").string());
     }
+    const std::string caveat = study::r_caveat(args->sweep.case_options.fidelity, setup.settings);
+    if (!caveat.empty()) fmt::print("read R with care: {}\n", caveat);
     fmt::print("trace: {}\n", (result.folder / "trace.csv").string());
     {
       // The report's inputs are kept beside the result (designer report rebuilds from them).
@@ -281,6 +283,7 @@ Runner add_optimize_command(CLI::App& app) {
       input.process_window = window;
       input.analytic = study::sample_analytic(result, s.analytic_r);
       input.analytic_note = note;
+      input.r_caveat = caveat;
       input.command = command_line();
       // A sweep of the same parameter at the same settings in this folder: its points join the plot.
       if (s.names.size() == 1 && fs::exists(setup.out / "sweep.json")) {

@@ -86,6 +86,7 @@ Runner add_sweep_command(CLI::App& app) {
     if (const auto within = study::one_within_intervals(rows); within.everywhere()) {
       fmt::print("not resolved: R's 95 % interval contains 1 at all {} design points with a value\n", within.with_r);
     }
+    if (const auto caveat = study::r_caveat(plan); !caveat.empty()) fmt::print("read R with care: {}\n", caveat);
     fmt::print("table: {}\n", (setup.out / "evaluations.csv").string());
     if (!*no_report) (void)study::write_sweep_report(plan, say_line);
     return without == 0 ? 0 : static_cast<int>(core::ExitCode::design_failed);

@@ -587,6 +587,18 @@ std::string changed_description(const Settings& settings) {
   return fmt::format("{}", fmt::join(settings.changed, ", "));
 }
 
+std::string r_bias_caveat(const Settings& settings) {
+  // From 8 x fast's stiffness on, the standard feed zone's R moved by less than its interval
+  // per doubling (0.736 -> 0.707 +- 0.033 at 16 x; docs/conveying.md, the stiffness ladder).
+  constexpr double converged_scale = 2e-3;
+  if (settings.stiffness_scale >= converged_scale) return "";
+  return fmt::format(
+      "contacts {} x the calibrated stiffness: R reads too close to 1 (standard 38 mm feed zone: R 0.96 at fast's "
+      "2.5e-4, 0.74 at 2e-3, 0.71 at 4e-3; docs/conveying.md); for R to choose a design by, add --setting "
+      "stiffness_scale=2e-3 (1.2-3.8 x the time per evaluation)",
+      format_number(settings.stiffness_scale));
+}
+
 std::vector<std::string> setting_help() {
   // The presets' own values, so that a user picks a change knowing what it changes from.
   const auto preset_value = [](const SettingField& f, Fidelity fidelity) {

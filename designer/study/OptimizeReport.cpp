@@ -304,6 +304,7 @@ ReportFiles write_optimum_report(const OptimumReportInput& in, const Say& say, b
   } else {
     html += "No evaluated design has R: every evaluation failed. The trace below says why.";
   }
+  if (!in.r_caveat.empty()) html += "<br><b>Read R with care:</b> " + xml_escape(in.r_caveat) + ".";
   html += "</div>\n";
 
   // Optimum vs the standard feed zone.
@@ -486,6 +487,7 @@ void save_report_input(const OptimumReportInput& in) {
                               {"at_trace", numbers_json(in.analytic.at_trace)},
                               {"at_best", number_or_null(in.analytic.at_best)}}},
                             {"analytic_note", in.analytic_note},
+                            {"r_caveat", in.r_caveat},
                             {"command", in.command},
                             {"sweep_points", sweep},
                             {"process_window", window}};
@@ -514,6 +516,7 @@ OptimumReportInput load_report_input(const std::filesystem::path& out) {
   in.analytic.at_trace = numbers_of(a.at("at_trace"));
   in.analytic.at_best = json_number(a, "at_best");
   in.analytic_note = j.value("analytic_note", "");
+  in.r_caveat = j.value("r_caveat", "");
   in.command = j.value("command", "");
   for (const auto& p : j.at("sweep_points")) {
     const auto v = numbers_of(p);

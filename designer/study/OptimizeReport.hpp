@@ -47,6 +47,7 @@ struct OptimumReportInput {
   std::string standard_label;
   AnalyticSamples analytic;   ///< the analytic estimate of R(x) (fitted factors)
   std::string analytic_note;  ///< how the estimate was fitted, and how well it predicts
+  std::string r_caveat;       ///< what R at this fidelity must be read with (r_caveat); may be empty
   std::string command;
   /// R of a sweep in the same folder over the same single parameter: x, R, its 95 % half-width.
   std::vector<std::tuple<double, double, double>> sweep_points;

@@ -118,6 +118,20 @@ std::string fidelity_label(const Plan& plan) {
   return fidelity_label(plan.fidelity, plan.settings);
 }
 
+std::string r_caveat(const std::string& fidelity, const std::vector<std::string>& settings) {
+  const auto parsed = params::parse_fidelity(fidelity);
+  if (!parsed) return "";
+  auto preset = conveying::settings_for(*parsed);
+  for (const auto& assignment : settings) {
+    if (!conveying::apply_setting(preset, assignment).empty()) return "";  // checked when planned
+  }
+  return conveying::r_bias_caveat(preset);
+}
+
+std::string r_caveat(const Plan& plan) {
+  return r_caveat(plan.fidelity, plan.settings);
+}
+
 Plan plan_header(const SweepSetup& s) {
   Plan p;
   p.out = s.out;

@@ -78,6 +78,12 @@ using Say = std::function<void(const std::string&)>;
 [[nodiscard]] std::string fidelity_label(const std::string& fidelity, const std::vector<std::string>& settings);
 [[nodiscard]] std::string fidelity_label(const Plan& plan);
 
+/// What R at this fidelity and these settings must be read with (conveying::r_bias_caveat):
+/// shown beside R in the sweep's output and report and in the optimum report; empty when R
+/// needs no caveat (or the fidelity is unknown).
+[[nodiscard]] std::string r_caveat(const std::string& fidelity, const std::vector<std::string>& settings);
+[[nodiscard]] std::string r_caveat(const Plan& plan);
+
 /// Writes study.toml, points/*.toml and sweep.json into setup.out and builds the meshes of
 /// every design point (cached). A design point whose geometry fails is recorded, not fatal.
 [[nodiscard]] Plan plan_sweep(const SweepSetup& setup, const Say& say);

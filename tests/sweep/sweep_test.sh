@@ -52,6 +52,10 @@ for f in study.toml sweep.json report/index.html report/figures/m_rev.svg report
   [[ -s "$ref/$f" ]] || { fail "missing $f"; missing=1; }
 done
 [[ -z ${missing:-} ]] && pass "study.toml, sweep.json, report with figures and the best design's STEP/STL"
+# Smoke's soft contacts bias R toward 1: the output and the report say so beside R.
+grep -q "read R with care: contacts 1e-05 x the calibrated stiffness" "$work/ref.txt" &&
+  grep -q "Read R with care:</b> contacts 1e-05 x" "$ref/report/index.html" &&
+  pass "the soft contacts' bias of R is named in the output and the report" || fail "R caveat"
 [[ -z $(find "$ref" -name '*.partial*' -o -name '*.tmp*') ]] && pass "nothing half-written left" ||
   fail "half-written files: $(find "$ref" -name '*.partial*' -o -name '*.tmp*')"
 

@@ -180,6 +180,12 @@ TEST(SweepPlan, ChangedSettingsReachTheJobsAndTheTable) {
   EXPECT_NE(csv.find(",sphere,\"smoke (stiffness_scale=2e-3, points_per_circle=paper)\",100,"), std::string::npos)
       << csv;
 
+  // The caveat on R follows the plan's stiffness: none once it is 8 x fast's.
+  EXPECT_EQ(study::r_caveat(loaded), "");
+  EXPECT_NE(study::r_caveat("fast", {}), "");
+  EXPECT_EQ(study::r_caveat("fast", {"stiffness_scale=paper"}), "");
+  EXPECT_EQ(study::r_caveat("no-such-fidelity", {}), "");
+
   // A plan without changes (and one written before settings existed) is the preset.
   plan.settings.clear();
   study::save_plan(plan);
