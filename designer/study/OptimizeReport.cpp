@@ -304,7 +304,7 @@ ReportFiles write_optimum_report(const OptimumReportInput& in, const Say& say, b
   } else {
     html += "No evaluated design has R: every evaluation failed. The trace below says why.";
   }
-  if (!in.r_caveat.empty()) html += "<br><b>Read R with care:</b> " + xml_escape(in.r_caveat) + ".";
+  html += page::caveat_line(in.r_caveat);
   html += "</div>\n";
 
   // Optimum vs the standard feed zone.

@@ -39,6 +39,10 @@ std::string number_cell(double value, const char* format) {
   return std::isfinite(value) ? fmt::format(fmt::runtime(format), value) : "";
 }
 
+std::string caveat_line(const std::string& caveat) {
+  return caveat.empty() ? "" : "<br><b>Read R with care:</b> " + report::xml_escape(caveat) + ".";
+}
+
 std::string now_text() {
   const std::time_t t = std::time(nullptr);
   char text[64];

@@ -21,6 +21,9 @@ namespace designer::study::page {
 /// The value with `format`, or an empty cell for NaN.
 [[nodiscard]] std::string number_cell(double value, const char* format = "{:.3f}");
 
+/// The caveat on R (r_caveat) as a line of a report's answer box; empty when there is none.
+[[nodiscard]] std::string caveat_line(const std::string& caveat);
+
 /// "2026-12-14 21:55 UTC".
 [[nodiscard]] std::string now_text();
 

@@ -98,6 +98,18 @@ std::string last_progress(const fs::path& log) {
   return colon == std::string::npos ? "starting" : last.substr(colon + 2);
 }
 
+// The fidelity's preset with the setup's changes, in order. They were checked before the
+// sweep was planned; one that is not (a hand-edited sweep.json) is named as --setting.
+conveying::Settings changed_preset(params::Fidelity fidelity, const std::vector<std::string>& changes) {
+  auto settings = conveying::settings_for(fidelity);
+  for (const auto& assignment : changes) {
+    if (auto problem = conveying::apply_setting(settings, assignment); !problem.empty()) {
+      throw core::InputError("--setting", problem);
+    }
+  }
+  return settings;
+}
+
 // The tail of a job's log, for a failure without a recorded reason.
 std::string log_tail(const fs::path& log) {
   std::ifstream in(log);
@@ -118,18 +130,13 @@ std::string fidelity_label(const Plan& plan) {
   return fidelity_label(plan.fidelity, plan.settings);
 }
 
-std::string r_caveat(const std::string& fidelity, const std::vector<std::string>& settings) {
-  const auto parsed = params::parse_fidelity(fidelity);
-  if (!parsed) return "";
-  auto preset = conveying::settings_for(*parsed);
-  for (const auto& assignment : settings) {
-    if (!conveying::apply_setting(preset, assignment).empty()) return "";  // checked when planned
-  }
-  return conveying::r_bias_caveat(preset);
+std::string r_caveat(params::Fidelity fidelity, const std::vector<std::string>& settings) {
+  return conveying::r_bias_caveat(changed_preset(fidelity, settings));
 }
 
 std::string r_caveat(const Plan& plan) {
-  return r_caveat(plan.fidelity, plan.settings);
+  const auto fidelity = params::parse_fidelity(plan.fidelity);
+  return fidelity ? r_caveat(*fidelity, plan.settings) : "";
 }
 
 Plan plan_header(const SweepSetup& s) {
@@ -160,12 +167,7 @@ std::vector<Evaluation> plan_points(const SweepSetup& s, size_t first_point, con
   fs::create_directories(s.out / "points");
   conveying::Context context;
   context.out = s.out;
-  auto settings = conveying::settings_for(s.fidelity);
-  for (const auto& assignment : s.settings) {
-    if (auto problem = conveying::apply_setting(settings, assignment); !problem.empty()) {
-      throw core::InputError("--setting", problem);
-    }
-  }
+  const auto settings = changed_preset(s.fidelity, s.settings);
   // Without changes the id is what it was before settings existed: older results still count.
   const std::string changed = s.settings.empty() ? "" : " settings=" + conveying::changed_description(settings);
   const auto points = params::design_points(s.study);

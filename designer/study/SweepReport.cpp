@@ -247,8 +247,7 @@ ReportFiles write_sweep_report(const Plan& p, const Say& say, bool want_pdf) {
   } else {
     html += "No design point has R yet (virgin and regrind both need a value).";
   }
-  if (const auto caveat = r_caveat(p); !caveat.empty())
-    html += "<br><b>Read R with care:</b> " + xml_escape(caveat) + ".";
+  html += page::caveat_line(r_caveat(p));
   html += "</div>\n";
 
   const auto figure = [&](const std::string& name, const std::string& caption) {

@@ -182,9 +182,11 @@ TEST(SweepPlan, ChangedSettingsReachTheJobsAndTheTable) {
 
   // The caveat on R follows the plan's stiffness: none once it is 8 x fast's.
   EXPECT_EQ(study::r_caveat(loaded), "");
-  EXPECT_NE(study::r_caveat("fast", {}), "");
-  EXPECT_EQ(study::r_caveat("fast", {"stiffness_scale=paper"}), "");
-  EXPECT_EQ(study::r_caveat("no-such-fidelity", {}), "");
+  EXPECT_NE(study::r_caveat(params::Fidelity::fast, {}), "");
+  EXPECT_EQ(study::r_caveat(params::Fidelity::fast, {"stiffness_scale=paper"}), "");
+  auto unknown = loaded;
+  unknown.fidelity = "no-such-fidelity";
+  EXPECT_EQ(study::r_caveat(unknown), "");
 
   // A plan without changes (and one written before settings existed) is the preset.
   plan.settings.clear();
