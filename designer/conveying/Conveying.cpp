@@ -511,7 +511,12 @@ Settings settings_for(Fidelity fidelity) {
       s.hopper_height = 15e-3;
       s.points_per_circle = 16;
       s.stiffness_scale = 2.5e-4;
-      s.dt_fraction = 0.2;
+      // 0.3 of the contact time of the law's stiffest spring on the lightest particle pair,
+      // about half of velocity-Verlet's stability limit (2/pi = 0.64). On the default design
+      // it moved both materials by 2.6-3.5 % against 0.2 and by 1.6-1.7 % against paper's 0.05,
+      // within their intervals, R by -0.010, and cut the wall time per turn by a third: both
+      // evaluations of the pair under 5 min (2026-12-21, docs/conveying.md).
+      s.dt_fraction = 0.3;
       s.min_revolutions = 4;
       s.max_revolutions = 16;
       s.ci_target = 0.03;
