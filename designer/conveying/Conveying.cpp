@@ -595,12 +595,14 @@ std::string changed_description(const Settings& settings) {
 std::string r_bias_caveat(const Settings& settings) {
   // From 8 x fast's stiffness on, the standard feed zone's R moved by less than its interval
   // per doubling (0.736 -> 0.707 +- 0.033 at 16 x; docs/conveying.md, the stiffness ladder).
+  // The cost: 1.6-2.4 x fast's wall time per evaluation, both at the time step of 0.3
+  // (2026-12-21, phi_Z 5/10/15 deg at 50 mm; docs/conveying.md, the cone angle at 8 x).
   constexpr double converged_scale = 2e-3;
   if (settings.stiffness_scale >= converged_scale) return "";
   return fmt::format(
       "contacts {} x the calibrated stiffness: R reads too close to 1 (standard 38 mm feed zone: R 0.96 at fast's "
       "2.5e-4, 0.74 at 2e-3, 0.71 at 4e-3; docs/conveying.md); for R to choose a design by, add --setting "
-      "stiffness_scale=2e-3 (1.2-3.8 x the time per evaluation)",
+      "stiffness_scale=2e-3 (1.6-2.4 x the time per evaluation)",
       format_number(settings.stiffness_scale));
 }
 
