@@ -6,7 +6,7 @@
 # time is printed too: on a noisy VM it varies more than the speed-up does. The wall-time
 # ratio includes the end of the --jobs 2 sweep, when one slot has nothing left to run; the
 # ratio of the summed evaluation times is the throughput while both slots are busy (what a
-# long sweep sees). The default fidelity is fast (about 18 min): smoke evaluations (about
+# long sweep sees). The default fidelity is fast (about 17 min): smoke evaluations (about
 # 6 min in all) are short enough that start-up and timing noise dominate.
 # Usage: benchmarks/sweep.sh [build dir] [fidelity]
 set -euo pipefail
