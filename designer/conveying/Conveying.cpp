@@ -399,8 +399,9 @@ std::string series_svg(const Result& r, const Request& q) {
   report::PlotSpec plot;
   std::string fidelity(params::fidelity_name(q.settings.fidelity));
   if (const auto changed = changed_description(q.settings); !changed.empty()) fidelity += " with " + changed;
+  // A no-break space keeps "100 rpm" on one line when a long title wraps.
   plot.title = fmt::format(
-      "{} ({}, {}, {} rpm): {}", q.material.name, materials::shape_name(q.shape), fidelity, format_number(q.rpm),
+      "{} ({}, {}, {}\u00a0rpm): {}", q.material.name, materials::shape_name(q.shape), fidelity, format_number(q.rpm),
       r.status == Status::ok ? fmt::format("m_rev = {:.3f} ± {:.3f} g/rev", r.m_rev * 1e3, r.m_rev_half_width * 1e3)
                              : std::string(status_name(r.status)));
   plot.x_label = "screw revolutions";

@@ -42,10 +42,51 @@ std::string tick_label(double value, const std::vector<double>& ticks) {
   return fmt::format("{:.{}f}", value, decimals);
 }
 
+// The title's lines: broken at spaces where it would run past `width_px` at about 8 px per
+// character (bold 14 px sans-serif), so that a long run description, such as a changed
+// preset's settings, wraps instead of being cut off at the image's edge.
+std::vector<std::string> title_lines(const std::string& title, double width_px) {
+  const auto characters = [](const std::string& text) {  // UTF-8 code points: "±" is one
+    return static_cast<double>(std::count_if(text.begin(), text.end(), [](char c) { return (c & 0xC0) != 0x80; }));
+  };
+  const double per_line = std::max(10.0, std::floor(width_px / 8.0));
+  std::vector<std::string> lines;
+  std::string line;
+  size_t at = 0;
+  while (at < title.size()) {
+    const size_t end = std::min(title.find(' ', at), title.size());
+    const std::string word = title.substr(at, end - at);
+    if (!line.empty() && characters(line) + 1 + characters(word) > per_line) {
+      lines.push_back(line);
+      line.clear();
+    }
+    line += (line.empty() ? "" : " ") + word;
+    at = end + 1;
+  }
+  if (!line.empty() || lines.empty()) lines.push_back(line);
+  return lines;
+}
+
+constexpr double kTitleLineHeight = 18;
+
+// Where the frame starts: below the title's last line.
+double frame_top(const std::vector<std::string>& title) {
+  return 40 + kTitleLineHeight * static_cast<double>(title.size() - 1);
+}
+
+// Draws the title's lines from y = 24 down.
+void draw_title(Svg& svg, const std::vector<std::string>& lines, double left) {
+  for (size_t i = 0; i < lines.size(); ++i) {
+    svg.text(left, 24 + kTitleLineHeight * static_cast<double>(i), lines[i], "font:bold 14px sans-serif;fill:#111");
+  }
+}
+
 }  // namespace
 
 std::string line_plot(const PlotSpec& spec) {
-  const double left = 80, right = 24, top = 40, bottom = 56;
+  const double left = 80, right = 24, bottom = 56;
+  const auto title = title_lines(spec.title, spec.width - left - 8);
+  const double top = frame_top(title);
   const double w = spec.width - left - right, h = spec.height - top - bottom;
   double x_lo = std::numeric_limits<double>::infinity(), x_hi = -x_lo, y_lo = x_lo, y_hi = -x_lo;
   for (const auto& s : spec.series) {
@@ -90,7 +131,7 @@ std::string line_plot(const PlotSpec& spec) {
   svg.rect(left, top, w, h, "fill:none;" + axis);
   svg.text(left + w / 2, spec.height - 14, spec.x_label, "font:13px sans-serif;fill:#111", "middle");
   svg.text(18, top + h / 2, spec.y_label, "font:13px sans-serif;fill:#111", "middle", -90);
-  svg.text(left, 24, spec.title, "font:bold 14px sans-serif;fill:#111");
+  draw_title(svg, title, left);
 
   double legend_y = top + 16;
   for (const auto& s : spec.series) {
@@ -128,7 +169,9 @@ std::string line_plot(const PlotSpec& spec) {
 }
 
 std::string heat_map(const HeatMapSpec& spec) {
-  const double left = 80, right = 24, top = 40, bottom = 56;
+  const double left = 80, right = 24, bottom = 56;
+  const auto title = title_lines(spec.title, spec.width - left - 8);
+  const double top = frame_top(title);
   const double w = spec.width - left - right, h = spec.height - top - bottom;
   const size_t nx = spec.x.size(), ny = spec.y.size();
   double lo = INFINITY, hi = -INFINITY;
@@ -140,7 +183,7 @@ std::string heat_map(const HeatMapSpec& spec) {
   if (!(hi > lo)) hi = lo + 1;
   Svg svg(spec.width, spec.height);
   svg.rect(0, 0, spec.width, spec.height, "fill:white");
-  svg.text(left, 24, spec.title, "font:bold 14px sans-serif;fill:#111");
+  draw_title(svg, title, left);
   const double cw = nx ? w / double(nx) : w, ch = ny ? h / double(ny) : h;
   for (size_t iy = 0; iy < ny; ++iy) {
     for (size_t ix = 0; ix < nx; ++ix) {

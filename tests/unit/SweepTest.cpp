@@ -304,6 +304,25 @@ TEST(Plots, ErrorBarsTickLabelsAndHeatMap) {
   EXPECT_NE(svg.find(">1.1<"), std::string::npos) << "ticks at the spacing's decimals";
   EXPECT_NE(svg.find(">0.9<"), std::string::npos) << "the axis covers the lower bar";
 
+  // A title longer than the plot is wide wraps onto a second line (at most ~79 characters of
+  // 8 px each in the 632 px beside the axis labels), and the frame moves down by that line.
+  PlotSpec titled = spec;
+  titled.title =
+      "pe-hd-virgin (sphere, fast with section_beyond_cone_mm=paper, max_revolutions=paper, 100 rpm): m_rev = "
+      "7.273 ± 0.201 g/rev";
+  const std::string wrapped = line_plot(titled);
+  const std::regex title_line(R"re(<text [^>]*style="font:bold 14px sans-serif;fill:#111"[^>]*>([^<]*)</text>)re");
+  std::vector<std::string> lines;
+  for (auto it = std::sregex_iterator(wrapped.begin(), wrapped.end(), title_line); it != std::sregex_iterator(); ++it) {
+    lines.push_back((*it)[1].str());
+  }
+  ASSERT_EQ(lines.size(), 2u);
+  EXPECT_LE(lines[0].size(), 79u);
+  EXPECT_EQ(lines[0] + " " + lines[1], titled.title) << "the lines are the title, broken at a space";
+  EXPECT_NE(wrapped.find("<rect x=\"80.00\" y=\"58.00\""), std::string::npos)
+      << "the frame starts below the second line";
+  EXPECT_NE(svg.find("<rect x=\"80.00\" y=\"40.00\""), std::string::npos) << "a short title keeps one line";
+
   HeatMapSpec map;
   map.x = {5, 10};
   map.y = {38, 50};
