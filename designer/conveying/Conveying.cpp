@@ -934,25 +934,27 @@ Result simulate(const Request& q, const Context& c) {
   const auto engine = dem::probe_engine(c.run.engine);
   json seeds = {{"insertion", insertion_seed(q.seed)}, {"distribution", dem::seed_prime(100 * q.seed + 50)}};
   for (int round = 1; round <= kPrefillRounds; ++round) seeds["prefill"].push_back(prefill_seed(q.seed, round));
-  json provenance = {{"command", c.command_line},
-                     {"created", iso_time_now()},
-                     {"engine", {{"path", c.run.engine.string()}, {"version", engine.version}}},
-                     {"ranks", c.run.ranks},
-                     {"fidelity", settings_json(q.settings)},
-                     {"material",
-                      {{"name", q.material.name},
-                       {"file", q.material.file.string()},
-                       {"hash", core::content_hash(materials::dump_material(q.material))}}},
-                     {"shape", std::string(materials::shape_name(q.shape))},
-                     {"rpm", q.rpm},
-                     {"seed", q.seed},
-                     {"seeds", seeds},
-                     {"hashes",
-                      {{"case", hash},
-                       {"section", core::content_hash(spec_text(spec))},
-                       {"design", core::content_hash(spec_text(q.design))}}},
-                     {"geometry", geometry_dir.string()},
-                     {"simulated_section", spec_text(spec)}};
+  json provenance = {
+      {"command", c.command_line},
+      {"created", iso_time_now()},
+      {"engine",
+       {{"path", c.run.engine.string()}, {"version", engine.version}, {"sources", dem::engine_source_hash()}}},
+      {"ranks", c.run.ranks},
+      {"fidelity", settings_json(q.settings)},
+      {"material",
+       {{"name", q.material.name},
+        {"file", q.material.file.string()},
+        {"hash", core::content_hash(materials::dump_material(q.material))}}},
+      {"shape", std::string(materials::shape_name(q.shape))},
+      {"rpm", q.rpm},
+      {"seed", q.seed},
+      {"seeds", seeds},
+      {"hashes",
+       {{"case", hash},
+        {"section", core::content_hash(spec_text(spec))},
+        {"design", core::content_hash(spec_text(q.design))}}},
+      {"geometry", geometry_dir.string()},
+      {"simulated_section", spec_text(spec)}};
   core::write_file_atomic(r.folder / "throughput.csv", series_csv(r, q.rpm));
   core::write_file_atomic(r.folder / "throughput.svg", series_svg(r, q));
   core::write_file_atomic(r.folder / "provenance.json", provenance.dump(2) + "\n");

@@ -6,6 +6,7 @@
 #include <cstdlib>
 
 #include "designer/core/Text.hpp"
+#include "designer/dem/Engine.hpp"
 
 #ifndef DESIGNER_SOURCE_DIR
 #error "DESIGNER_SOURCE_DIR must name the repository (set by designer/dem/CMakeLists.txt)"
@@ -55,7 +56,7 @@ CaseWriter& CaseWriter::file(const std::string& file_name, const fs::path& sourc
 }
 
 std::string CaseWriter::fingerprint() const {
-  std::string out = template_name_ + "\n" + template_text_;
+  std::string out = "engine sources " + engine_source_hash() + "\n" + template_name_ + "\n" + template_text_;
   for (const auto& line : vars_) out += line + "\n";
   for (const auto& [name, content] : blocks_) out += name + "\n" + content;
   for (const auto& [name, source] : files_) out += name + "\n" + core::read_text_file(source, "case input file");

@@ -12,6 +12,10 @@
 namespace designer::dem {
 namespace fs = std::filesystem;
 
+std::string engine_source_hash() {
+  return DESIGNER_ENGINE_SOURCE_HASH;
+}
+
 fs::path default_engine_path() {
   if (const char* override_path = std::getenv("DESIGNER_LIGGGHTS")) return override_path;
   std::error_code ec;

@@ -23,6 +23,12 @@ struct EngineInfo {
 /// running executable.
 [[nodiscard]] std::filesystem::path default_engine_path();
 
+/// A hash of the engine's sources as this designer was built with them (Debian's source
+/// package, our patches and model files, the flags). Every case's fingerprint contains it, so
+/// that a run made by another engine build is not taken for one of this build's. An engine
+/// given by DESIGNER_LIGGGHTS is assumed to be built from the same sources.
+[[nodiscard]] std::string engine_source_hash();
+
 /// Runs `<engine> -h` and reads its version and styles from the help text.
 [[nodiscard]] EngineInfo probe_engine(const std::filesystem::path& path);
 

@@ -163,6 +163,26 @@ TEST(EngineVsReference, OneSidedWallPushesASpherePressedThroughItBack) {
   }
 }
 
+// Patch 0006: the same for a regrind-like platelet lying flat with its centre 0.3 mm behind the
+// plate (half its thickness is 0.6 mm): at fast's softened stiffness the bulk pressed platelets
+// that deep into the barrel, and LIGGGHTS then pushed them on through it.
+TEST(EngineVsReference, OneSidedWallPushesAPlateletPressedThroughItBack) {
+  for (const std::string one_sided : {"yes", "no"}) {
+    const auto rows =
+        run_engine("one_sided_superquadric.in", "-var one_sided " + one_sided + " -var source " DESIGNER_SOURCE_DIR,
+                   "one-sided-superquadric-" + one_sided);
+    ASSERT_GT(rows.size(), 10u) << one_sided;
+    const auto& last = rows.back();
+    if (one_sided == "yes") {
+      EXPECT_GT(last[1], 0.0006) << "in front of the plate and out of contact";
+      EXPECT_GT(last[2], 0.0);
+    } else {
+      EXPECT_LT(last[1], -0.0006) << "behind the plate and out of contact";
+      EXPECT_LT(last[2], 0.0);
+    }
+  }
+}
+
 // Superquadric platelets (regrind-like, 6 x 4 x 1.2 mm, blockiness 6/2), tilted so that the
 // normal force has a lever arm: columns step, vz1, vz2, fz1, translational and rotational energy.
 TEST(EngineVsReference, SuperquadricPairConservesMomentumAndNeverGainsEnergy) {

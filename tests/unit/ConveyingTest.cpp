@@ -15,6 +15,7 @@
 #include "designer/conveying/Conveying.hpp"
 #include "designer/core/Error.hpp"
 #include "designer/dem/Case.hpp"
+#include "designer/dem/Engine.hpp"
 #include "designer/params/FeedZoneSpec.hpp"
 
 namespace designer::conveying {
@@ -101,6 +102,11 @@ TEST(Conveying, EveryInputChangesTheCaseHash) {
   const std::string a = conveying_case(base, geometry).fingerprint();
   EXPECT_EQ(a, conveying_case(base, geometry).fingerprint());
   for (const auto& r : {faster, other_seed, superquadric}) EXPECT_NE(a, conveying_case(r, geometry).fingerprint());
+  // The engine's sources too: a run made by another engine build is never re-used.
+  const std::string engine = dem::engine_source_hash();
+  EXPECT_EQ(engine.size(), 16u);
+  EXPECT_EQ(engine.find_first_not_of("0123456789abcdef"), std::string::npos) << engine;
+  EXPECT_NE(a.find("engine sources " + engine + "\n"), std::string::npos);
   fs::remove_all(dir);
 }
 
