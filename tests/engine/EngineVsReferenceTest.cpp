@@ -180,6 +180,13 @@ TEST(EngineVsReference, OneSidedWallPushesAPlateletPressedThroughItBack) {
       EXPECT_LT(last[1], -0.0006) << "behind the plate and out of contact";
       EXPECT_LT(last[2], 0.0);
     }
+    // Wholly behind the plate (1 mm, half its thickness is 0.6 mm): not in this wall.
+    const auto behind = run_engine("one_sided_superquadric.in",
+                                   "-var z0 -0.001 -var one_sided " + one_sided + " -var source " DESIGNER_SOURCE_DIR,
+                                   "one-sided-superquadric-behind-" + one_sided);
+    ASSERT_GT(behind.size(), 10u) << one_sided;
+    EXPECT_EQ(behind.back()[1], -0.001) << one_sided;
+    EXPECT_EQ(behind.back()[2], 0.0) << one_sided;
   }
 }
 
