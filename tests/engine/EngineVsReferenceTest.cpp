@@ -145,41 +145,37 @@ TEST(EngineVsReference, SphereSphereImpactsRestituteE) {
   expect_restitution(2, "pair");
 }
 
-// Patch 0005: a sphere whose centre got behind a wall triangle is pushed back to the front
-// with one_sided, and out through the back without (as LIGGGHTS does).
-TEST(EngineVsReference, OneSidedWallPushesASpherePressedThroughItBack) {
+// A particle whose centre is behind a plate mesh (tests/engine/<input>) and then let go: with
+// one_sided it leaves in front of the plate, without it behind (as LIGGGHTS does), in either
+// case farther than `clearance` from the plate (out of contact) and moving away.
+void expect_one_sided_release(const std::string& input, double clearance, const std::string& name) {
   for (const std::string one_sided : {"yes", "no"}) {
-    const auto rows = run_engine("one_sided.in", "-var one_sided " + one_sided + " -var source " DESIGNER_SOURCE_DIR,
-                                 "one-sided-" + one_sided);
+    const auto rows =
+        run_engine(input, "-var one_sided " + one_sided + " -var source " DESIGNER_SOURCE_DIR, name + "-" + one_sided);
     ASSERT_GT(rows.size(), 10u) << one_sided;
     const auto& last = rows.back();
     if (one_sided == "yes") {
-      EXPECT_GT(last[1], 0.002) << "in front of the plate and out of contact";
+      EXPECT_GT(last[1], clearance) << "in front of the plate and out of contact";
       EXPECT_GT(last[2], 0.0);
     } else {
-      EXPECT_LT(last[1], -0.002) << "behind the plate and out of contact";
+      EXPECT_LT(last[1], -clearance) << "behind the plate and out of contact";
       EXPECT_LT(last[2], 0.0);
     }
   }
+}
+
+// Patch 0005: a sphere whose centre got behind a wall triangle is pushed back to the front
+// with one_sided, and out through the back without (as LIGGGHTS does).
+TEST(EngineVsReference, OneSidedWallPushesASpherePressedThroughItBack) {
+  expect_one_sided_release("one_sided.in", 0.002, "one-sided");
 }
 
 // Patch 0006: the same for a regrind-like platelet lying flat with its centre 0.3 mm behind the
 // plate (half its thickness is 0.6 mm): at fast's softened stiffness the bulk pressed platelets
 // that deep into the barrel, and LIGGGHTS then pushed them on through it.
 TEST(EngineVsReference, OneSidedWallPushesAPlateletPressedThroughItBack) {
+  expect_one_sided_release("one_sided_superquadric.in", 0.0006, "one-sided-superquadric");
   for (const std::string one_sided : {"yes", "no"}) {
-    const auto rows =
-        run_engine("one_sided_superquadric.in", "-var one_sided " + one_sided + " -var source " DESIGNER_SOURCE_DIR,
-                   "one-sided-superquadric-" + one_sided);
-    ASSERT_GT(rows.size(), 10u) << one_sided;
-    const auto& last = rows.back();
-    if (one_sided == "yes") {
-      EXPECT_GT(last[1], 0.0006) << "in front of the plate and out of contact";
-      EXPECT_GT(last[2], 0.0);
-    } else {
-      EXPECT_LT(last[1], -0.0006) << "behind the plate and out of contact";
-      EXPECT_LT(last[2], 0.0);
-    }
     // Wholly behind the plate (1 mm, half its thickness is 0.6 mm): not in this wall.
     const auto behind = run_engine("one_sided_superquadric.in",
                                    "-var z0 -0.001 -var one_sided " + one_sided + " -var source " DESIGNER_SOURCE_DIR,
