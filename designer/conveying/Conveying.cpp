@@ -168,6 +168,9 @@ double insertion_headroom(const std::map<std::string, Box>& boxes) {
 // line (the engine is still writing) is ignored.
 struct Series {
   std::vector<double> time, out, out_n, inside_n, screw_n, lost_n;
+  /// kg through the section's mean cross-section in each sample (the section flux); empty
+  /// for runs recorded before it was (2026-12-21), whose m_rev comes from the outlet.
+  std::vector<double> section;
 };
 
 Series read_series(const fs::path& path) {
@@ -180,6 +183,7 @@ Series read_series(const fs::path& path) {
     double t = 0, out = 0, out_n = 0, inside = 0, inside_n = 0, screw_n = 0, lost_n = 0;
     if (!(row >> t >> out >> out_n >> inside >> inside_n)) break;
     if (!(row >> screw_n >> lost_n)) screw_n = lost_n = 0;
+    if (double section = 0; row >> section) s.section.push_back(section);
     s.time.push_back(t);
     s.out.push_back(out);
     s.out_n.push_back(out_n);
@@ -187,6 +191,7 @@ Series read_series(const fs::path& path) {
     s.screw_n.push_back(screw_n);
     s.lost_n.push_back(lost_n);
   }
+  if (s.section.size() != s.time.size()) s.section.clear();  // all samples carry it, or none counts
   return s;
 }
 
@@ -203,8 +208,9 @@ Spinup read_spinup(const fs::path& folder) {
   return s;
 }
 
-// Mass per sample interval, expressed per revolution (kg/rev), from the cumulative series.
-std::vector<double> sample_rates(const Series& s, const Request& r) {
+// The outlet's mass per sample interval, expressed per revolution (kg/rev), from the
+// cumulative outflow.
+std::vector<double> outlet_rates(const Series& s, const Request& r) {
   if (s.time.empty()) return {};
   std::vector<double> time{0.0}, out{0.0};
   time.insert(time.end(), s.time.begin(), s.time.end());
@@ -212,6 +218,15 @@ std::vector<double> sample_rates(const Series& s, const Request& r) {
   const int n = r.settings.samples_per_revolution;
   auto x = metrics::increments_per_period(time, out, revolution_period(r.rpm) / n);
   for (double& v : x) v *= n;
+  return x;
+}
+
+// The rates m_rev is estimated from: the section flux per sample, per revolution (kg/rev);
+// the outlet's for runs recorded without the flux.
+std::vector<double> sample_rates(const Series& s, const Request& r) {
+  if (s.section.empty()) return outlet_rates(s, r);
+  std::vector<double> x = s.section;
+  for (double& v : x) v *= r.settings.samples_per_revolution;
   return x;
 }
 
@@ -305,6 +320,7 @@ Series decided_series(const fs::path& folder) {
     s.inside_n.resize(samples);
     s.screw_n.resize(samples);
     s.lost_n.resize(samples);
+    if (!s.section.empty()) s.section.resize(samples);
   }
   return s;
 }
@@ -361,6 +377,9 @@ json metrics_json(const Result& r, const Request& q) {
           {"m_rev_g", r.m_rev * 1e3},
           {"m_rev_ci95_g", r.m_rev_half_width * 1e3},
           {"m_rev_ci95_relative", r.m_rev > 0 ? r.m_rev_half_width / r.m_rev : 0.0},
+          {"m_rev_source", r.rate_source},
+          {"m_rev_outlet_g", r.m_rev_outlet * 1e3},
+          {"m_rev_outlet_ci95_g", r.m_rev_outlet_half_width * 1e3},
           {"ci_target", q.settings.ci_target},
           {"ci_target_met", r.ci_target_met},
           {"mass_flow_kg_h", r.mass_flow * 3600},
@@ -382,13 +401,16 @@ json metrics_json(const Result& r, const Request& q) {
 }
 
 std::string series_csv(const Result& r, double rpm) {
-  std::string out = "time_s,revolutions,out_g,rate_g_per_rev,in_window\n";
+  // rate_g_per_rev is what m_rev is the mean of (the section flux, or the outlet's count for
+  // older runs); outlet_rate_g_per_rev is the outlet's count either way.
+  std::string out = "time_s,revolutions,out_g,rate_g_per_rev,outlet_rate_g_per_rev,in_window\n";
   const double period = revolution_period(rpm);
   const size_t n = r.sample_rate.size();
+  const auto at = [](const std::vector<double>& v, size_t i) { return i < v.size() ? format_number(v[i] * 1e3) : ""; };
   for (size_t i = 0; i < r.sample_time.size(); ++i) {
     const bool window = r.status == Status::ok && i >= r.estimate.start && i < n;
-    out += fmt::format("{},{},{},{},{}\n", format_number(r.sample_time[i]), format_number(r.sample_time[i] / period),
-                       format_number(r.sample_out[i] * 1e3), i < n ? format_number(r.sample_rate[i] * 1e3) : "",
+    out += fmt::format("{},{},{},{},{},{}\n", format_number(r.sample_time[i]), format_number(r.sample_time[i] / period),
+                       format_number(r.sample_out[i] * 1e3), at(r.sample_rate, i), at(r.sample_outlet_rate, i),
                        window ? 1 : 0);
   }
   return out;
@@ -412,17 +434,25 @@ std::string series_svg(const Result& r, const Request& q) {
     cumulative.x.push_back(r.sample_time[i] / period);
     cumulative.y.push_back(r.sample_out[i] * 1e3 / 10);
   }
-  report::Series rate{
-      "rate per 1/" + std::to_string(q.settings.samples_per_revolution) + " rev [g/rev]", {}, {}, "#ff7f0e", true};
+  const std::string per = " per 1/" + std::to_string(q.settings.samples_per_revolution) + " rev [g/rev]";
+  const bool flux = r.rate_source == "section flux";
+  report::Series rate{(flux ? "section flux" : "outlet rate") + per, {}, {}, "#ff7f0e", true};
+  report::Series outlet_rate{"outlet rate" + per, {}, {}, "#9467bd", true};
   const double step = 1.0 / q.settings.samples_per_revolution;
   for (size_t i = 0; i < r.sample_rate.size(); ++i) {
     rate.x.push_back(static_cast<double>(i + 1) * step);
     rate.y.push_back(r.sample_rate[i] * 1e3);
   }
+  for (size_t i = 0; flux && i < r.sample_outlet_rate.size(); ++i) {
+    outlet_rate.x.push_back(static_cast<double>(i + 1) * step);
+    outlet_rate.y.push_back(r.sample_outlet_rate[i] * 1e3);
+  }
   plot.series = {cumulative, rate};
+  if (flux) plot.series.push_back(outlet_rate);
   if (r.status == Status::ok) {
-    const double top =
+    double top =
         std::max(*std::max_element(rate.y.begin(), rate.y.end()), cumulative.y.empty() ? 0.0 : cumulative.y.back());
+    for (double v : outlet_rate.y) top = std::max(top, v);
     report::Series window{"steady window", {r.window_start_rev, r.window_start_rev}, {0, top}, "#2ca02c"};
     window.dashed = true;
     report::Series window_end{"", {r.window_end_rev, r.window_end_rev}, {0, top}, "#2ca02c"};
@@ -691,6 +721,35 @@ double free_area(const params::FeedZoneSpec& d) {
          (grooves_at_outlet ? g.count * g.width * g.depth : 0.0);
 }
 
+namespace {
+
+// Where the section flux is measured: from the downstream edge of the hopper opening (no
+// material enters below it, so every cross-section carries the same steady flow) to just
+// before the outlet, cut to whole leads of the flight from the outlet back, so that the
+// flights' share of the zone does not pulse as the screw turns. A section shorter than one
+// lead keeps what there is.
+struct FluxZone {
+  double zlo = 0, zhi = 0;
+  [[nodiscard]] double length() const { return zhi - zlo; }
+};
+
+FluxZone flux_zone(const params::FeedZoneSpec& spec, double r_max) {
+  FluxZone zone;
+  zone.zhi = spec.barrel.length - r_max;
+  const double from = std::max(params::hopper_opening_start(spec) + spec.hopper.opening_length, 0.0);
+  const double room = zone.zhi - from;
+  if (room <= 0) {
+    throw core::DesignError(fmt::format(
+        "the simulated section ends {:.1f} mm after the hopper opening: no room to measure the throughput in",
+        1e3 * (spec.barrel.length - from)));
+  }
+  const double leads = std::floor(room / spec.screw.pitch);
+  zone.zlo = zone.zhi - (leads >= 1 ? leads * spec.screw.pitch : room);
+  return zone;
+}
+
+}  // namespace
+
 dem::CaseWriter conveying_case(const Request& r, const fs::path& geometry_dir) {
   const auto spec = simulated_design(r.design, r.settings);
   const bool sq = r.shape == materials::Shape::superquadric;
@@ -767,6 +826,10 @@ dem::CaseWriter conveying_case(const Request& r, const fs::path& geometry_dir) {
   w.number("spinup_turns", spinup_turns(r.settings), "spin-up: turns of the screw");
   w.number("spinup_period", period / r.settings.spinup_speed_factor, "s, spin-up: one revolution");
   w.number("spinup_steps", spinup_samples(r.settings) * st.chunk_steps, "spin-up: steps (whole samples')");
+  const FluxZone flux = flux_zone(spec, r_max);
+  w.number("flux_zlo", flux.zlo, "m, section flux: from the hopper opening's downstream edge (whole leads)");
+  w.number("flux_zhi", flux.zhi, "m, section flux: to just before the outlet");
+  w.number("flux_length", flux.length(), "m, section flux: the zone's length");
   w.number("chunk_steps", st.chunk_steps,
            fmt::format("steps per sample: 1/{} revolution", r.settings.samples_per_revolution));
   w.number("thermo_every", st.chunk_steps, "steps between log lines");
@@ -790,6 +853,8 @@ Result analyse(const fs::path& folder, const Request& q) {
   r.sample_out = s.out;
   r.sample_particles = s.inside_n;
   r.sample_rate = sample_rates(s, q);
+  r.sample_outlet_rate = outlet_rates(s, q);
+  r.rate_source = s.section.empty() ? "outlet" : "section flux";
   r.simulated_time = s.time.empty() ? 0 : s.time.back();
   r.revolutions = r.simulated_time / period;
   for (double n : s.inside_n) r.particle_steps += n * st.chunk_steps;
@@ -819,6 +884,9 @@ Result analyse(const fs::path& folder, const Request& q) {
   r.status = Status::ok;
   r.m_rev = e.mean;
   r.m_rev_half_width = e.half_width;
+  const auto outlet = metrics::batch_means(r.sample_outlet_rate, e.start, 10, q.settings.samples_per_revolution);
+  r.m_rev_outlet = outlet.mean;
+  r.m_rev_outlet_half_width = outlet.half_width;
   r.mass_flow = r.m_rev / period;
   const auto spec = simulated_design(q.design, q.settings);
   r.eta = r.m_rev / (q.material.bulk_density_estimate * free_area(spec) * spec.screw.pitch);

@@ -132,8 +132,15 @@ struct Result {
   double engine_wall_s = 0;       ///< the LIGGGHTS run
   double total_wall_s = 0;        ///< this evaluation, geometry and analysis included
   bool reused = false;            ///< the run had finished before
+  /// What m_rev is the mean of: "section flux" (the channel's mean axial mass flux) or
+  /// "outlet" (the mass counted through the outlet; runs recorded before 2026-12-21).
+  std::string rate_source;
+  /// The outlet's count over the same window (batch means), the check beside the section
+  /// flux: in steady state both measure the same flow.
+  double m_rev_outlet = 0, m_rev_outlet_half_width = 0;
   metrics::SteadyEstimate estimate;
   std::vector<double> sample_time, sample_out, sample_rate;  ///< series (s, kg, kg/rev per sample)
+  std::vector<double> sample_outlet_rate;                    ///< kg/rev through the outlet per sample
   std::vector<double> sample_particles;                      ///< particles in the domain per sample
   std::filesystem::path folder;                              ///< the run folder
 };

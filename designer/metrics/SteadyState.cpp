@@ -74,6 +74,23 @@ double t995(int dof) {
   return q.at(dof);
 }
 
+BatchMeans batch_means(const std::vector<double>& x, size_t start, int max_batches, int min_batch_size) {
+  BatchMeans b;
+  const size_t n = start < x.size() ? x.size() - start : 0;
+  // As many batches as possible up to max_batches, each min_batch_size long.
+  const int batches = static_cast<int>(
+      std::min<size_t>(static_cast<size_t>(max_batches), n / static_cast<size_t>(std::max(min_batch_size, 1))));
+  if (batches < 2) return b;
+  const size_t size = n / static_cast<size_t>(batches);
+  const size_t first = x.size() - size * static_cast<size_t>(batches);  // drop the oldest remainder
+  for (int j = 0; j < batches; ++j) b.means.push_back(mean_of(x, first + j * size, first + (j + 1) * size));
+  b.mean = std::accumulate(b.means.begin(), b.means.end(), 0.0) / batches;
+  double ss = 0;
+  for (double v : b.means) ss += (v - b.mean) * (v - b.mean);
+  b.half_width = t975(batches - 1) * std::sqrt(ss / (batches - 1)) / std::sqrt(static_cast<double>(batches));
+  return b;
+}
+
 SteadyEstimate estimate_steady(const std::vector<double>& x, int max_batches, int min_batch_size) {
   SteadyEstimate e;
   if (x.size() < 10) {
@@ -97,23 +114,16 @@ SteadyEstimate estimate_steady(const std::vector<double>& x, int max_batches, in
     e.reason = "no flow";
     return e;
   }
-  // Batch means: as many batches as possible up to max_batches, each min_batch_size long.
-  const int batches = static_cast<int>(
-      std::min<size_t>(static_cast<size_t>(max_batches), n / static_cast<size_t>(std::max(min_batch_size, 1))));
-  if (batches < 3) {
+  const BatchMeans b = batch_means(x, e.start, max_batches, min_batch_size);
+  if (b.means.size() < 3) {
     e.reason = "too short";
     return e;
   }
-  const size_t size = n / static_cast<size_t>(batches);
-  const size_t first = x.size() - size * static_cast<size_t>(batches);  // drop the oldest remainder
-  std::vector<double> means;
-  for (int j = 0; j < batches; ++j) means.push_back(mean_of(x, first + j * size, first + (j + 1) * size));
-  const double m = std::accumulate(means.begin(), means.end(), 0.0) / batches;
-  double ss = 0;
-  for (double v : means) ss += (v - m) * (v - m);
-  const double sd = std::sqrt(ss / (batches - 1));
+  const auto& means = b.means;
+  const int batches = static_cast<int>(means.size());
+  const double m = b.mean;
   e.batches = batches;
-  e.half_width = t975(batches - 1) * sd / std::sqrt(static_cast<double>(batches));
+  e.half_width = b.half_width;
   // Drift: the halves of the window differ by more than their noise allows. Their difference
   // has a standard deviation of about 2·sd/√batches ≈ 0.9 half-widths, so 3 half-widths is
   // beyond 3 sigma for white noise (few false alarms) and catches a steady trend.

@@ -34,6 +34,16 @@ struct SteadyEstimate {
 /// Student's t quantile t_{0.995, dof} (two-sided 99 %).
 [[nodiscard]] double t995(int dof);
 
+/// Batch means of x[start..]: up to `max_batches` batches of equal size, each at least
+/// `min_batch_size` samples (the oldest remainder is left out), their mean and the 95 %
+/// half-width of it (Student's t). Fewer than 2 batches fit: no means, no interval.
+struct BatchMeans {
+  std::vector<double> means;
+  double mean = 0;
+  double half_width = 0;
+};
+[[nodiscard]] BatchMeans batch_means(const std::vector<double>& x, size_t start, int max_batches, int min_batch_size);
+
 /// The steady-state estimate of a series of per-interval values (e.g. mass per revolution).
 /// Up to `max_batches` batches of equal size form the interval (10 by default), each at
 /// least `min_batch_size` samples long (2 by default; one screw revolution for sub-revolution

@@ -200,8 +200,10 @@ TEST(Conveying, FreeAreaIsTheAnnulusLessTheFlightsPlusGroovesAtTheOutlet) {
 // A throughput.txt of a run: cumulative outflow from a rate per revolution given per sample;
 // per sample 100 particles out, 0.5 pushed into the screw and `lost` through the walls, the
 // last two in columns that runs from before them do not have (leak_columns false).
+// With `section_g_per_rev`, an eighth column carries the section flux's mass per sample.
 fs::path series_folder(const std::string& name, const std::vector<double>& g_per_rev, const Request& r,
-                       bool leak_columns = true, double lost = 0.25) {
+                       bool leak_columns = true, double lost = 0.25,
+                       const std::vector<double>& section_g_per_rev = {}) {
   const fs::path dir = temp_dir(name);
   std::string text = "time_s out_kg out_particles inside_kg inside_particles screw_particles lost_particles\n";
   const double dt = 60 / r.rpm / r.settings.samples_per_revolution;
@@ -210,7 +212,11 @@ fs::path series_folder(const std::string& name, const std::vector<double>& g_per
     out += g_per_rev[i] * 1e-3 / r.settings.samples_per_revolution;
     const double n = static_cast<double>(i + 1);
     text += std::to_string(dt * n) + " " + std::to_string(out) + " " + std::to_string(100 * n) + " 0.1 4000" +
-            (leak_columns ? " " + std::to_string(0.5 * n) + " " + std::to_string(lost * n) : "") + "\n";
+            (leak_columns ? " " + std::to_string(0.5 * n) + " " + std::to_string(lost * n) : "") +
+            (i < section_g_per_rev.size()
+                 ? " " + std::to_string(section_g_per_rev[i] * 1e-3 / r.settings.samples_per_revolution)
+                 : "") +
+            "\n";
   }
   write(dir / "throughput.txt", text + "0.9 0.00");  // a half-written last line is ignored
   return dir;
@@ -258,6 +264,35 @@ TEST(Conveying, AnalysisFindsTheSteadyRateAfterTheStartUp) {
   fs::remove_all(folder);
   fs::remove_all(old_folder);
   fs::remove_all(leaky_folder);
+}
+
+TEST(Conveying, MRevComesFromTheSectionFluxWithTheOutletBesideIt) {
+  auto r = smoke_request();
+  r.settings = settings_for(params::Fidelity::fast);
+  std::mt19937 rng(11);
+  std::normal_distribution<double> outlet_noise(0, 0.5), flux_noise(0, 0.1);
+  // After the spin-up the outlet still delivers at the faster rate for a moment (a high
+  // first sample); the flux through the channel does not.
+  std::vector<double> outlet{7.0}, flux{5.0};
+  for (int i = 0; i < 40; ++i) outlet.push_back(5.0 + outlet_noise(rng)), flux.push_back(5.0 + flux_noise(rng));
+  const auto folder = series_folder("section", outlet, r, true, 0.25, flux);
+  const auto a = analyse(folder, r);
+  ASSERT_EQ(a.status, Status::ok) << a.reason;
+  EXPECT_EQ(a.rate_source, "section flux");
+  EXPECT_NEAR(a.m_rev * 1e3, 5.0, 3 * a.m_rev_half_width * 1e3);
+  EXPECT_NEAR(a.sample_rate[5] * 1e3, flux[5], 0.01);
+  EXPECT_NEAR(a.sample_outlet_rate[5] * 1e3, outlet[5], 0.01);  // the record has 6 decimals of kg
+  // The outlet over the same window: the same flow, a wider interval.
+  EXPECT_NEAR(a.m_rev_outlet * 1e3, 5.0, 3 * a.m_rev_outlet_half_width * 1e3);
+  EXPECT_GT(a.m_rev_outlet_half_width, 2 * a.m_rev_half_width);
+  // A record whose rows do not all carry the flux (a run from before it) uses the outlet.
+  const auto partial =
+      series_folder("section-partial", outlet, r, true, 0.25, std::vector<double>(flux.begin(), flux.begin() + 10));
+  const auto b = analyse(partial, r);
+  EXPECT_EQ(b.rate_source, "outlet");
+  EXPECT_NEAR(b.sample_rate[5] * 1e3, outlet[5], 0.01);
+  fs::remove_all(folder);
+  fs::remove_all(partial);
 }
 
 TEST(Conveying, NoOutflowIsAJamAndARampIsNotSteady) {

@@ -100,6 +100,23 @@ TEST(SteadyState, IncrementsPerRevolutionOfACumulativeMass) {
   for (double v : inc) EXPECT_NEAR(v, 1.2, 1e-9);
 }
 
+TEST(SteadyState, BatchMeansOfAKnownSeries) {
+  // 2 samples of nothing before the window, then 12 samples in batches of 3: means 1, 2, 3, 4.
+  const std::vector<double> x{9, 9, 1, 1, 1, 2, 2, 2, 3, 3, 3, 4, 4, 4};
+  const auto b = batch_means(x, 2, 10, 3);
+  ASSERT_EQ(b.means.size(), 4u);
+  EXPECT_DOUBLE_EQ(b.means[0], 1.0);
+  EXPECT_DOUBLE_EQ(b.means[3], 4.0);
+  EXPECT_DOUBLE_EQ(b.mean, 2.5);
+  // sd of 1..4 is sqrt(5/3); t(3) = 3.182
+  EXPECT_NEAR(b.half_width, 3.182 * std::sqrt(5.0 / 3.0) / 2, 1e-9);
+  // At most 2 batches: 6 samples each; the oldest remainder is left out.
+  const auto two = batch_means(x, 1, 2, 3);
+  ASSERT_EQ(two.means.size(), 2u);
+  EXPECT_DOUBLE_EQ(two.means[0], (1 + 1 + 1 + 2 + 2 + 2) / 6.0);
+  EXPECT_TRUE(batch_means(x, 12, 10, 3).means.empty());  // one sample of a batch left: none
+}
+
 TEST(SteadyState, StudentQuantiles) {
   EXPECT_NEAR(t995(3), 5.841, 1e-3);
   EXPECT_NEAR(t995(30), 2.750, 1e-3);
