@@ -91,6 +91,30 @@ BatchMeans batch_means(const std::vector<double>& x, size_t start, int max_batch
   return b;
 }
 
+namespace {
+
+// MSER-5 on a short series truncates on noise: with 4-6 batches of 5, leaving out a first
+// batch a little off the rest lowers its criterion even when nothing settles there (the
+// section flux of the main job's 10 deg virgin run: a head 0.1 g/rev, 0.8 standard errors,
+// below the rest, cut at 5 turns, which left 4 batches and ran on to 6.25; 2026-12-21).
+// The head is kept when its mean differs from the rest's by at most 2 standard errors of
+// the difference, the rest's from its batch means and the head's scaled from a batch's by
+// the lengths (batch means of n samples vary as 1/n).
+bool keep_head_within_noise(const std::vector<double>& x, size_t cut, int max_batches, int min_batch_size) {
+  if (cut == 0) return false;
+  const BatchMeans rest = batch_means(x, cut, max_batches, min_batch_size);
+  const size_t batches = rest.means.size();
+  if (batches < 2) return false;
+  double ss = 0;
+  for (double v : rest.means) ss += (v - rest.mean) * (v - rest.mean);
+  const double sd = std::sqrt(ss / static_cast<double>(batches - 1));
+  const double size = static_cast<double>((x.size() - cut) / batches);
+  const double se = sd * std::sqrt(size / static_cast<double>(cut) + 1.0 / static_cast<double>(batches));
+  return std::abs(mean_of(x, 0, cut) - rest.mean) <= 2 * se;
+}
+
+}  // namespace
+
 SteadyEstimate estimate_steady(const std::vector<double>& x, int max_batches, int min_batch_size) {
   SteadyEstimate e;
   if (x.size() < 10) {
@@ -107,7 +131,7 @@ SteadyEstimate estimate_steady(const std::vector<double>& x, int max_batches, in
     e.mean = mean_of(x, x.size() / 2, x.size());
     return e;
   }
-  e.start = *cut;
+  e.start = keep_head_within_noise(x, *cut, max_batches, min_batch_size) ? 0 : *cut;
   const size_t n = x.size() - e.start;
   e.mean = mean_of(x, e.start, x.size());
   if (e.mean == 0) {

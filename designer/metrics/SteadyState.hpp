@@ -45,6 +45,8 @@ struct BatchMeans {
 [[nodiscard]] BatchMeans batch_means(const std::vector<double>& x, size_t start, int max_batches, int min_batch_size);
 
 /// The steady-state estimate of a series of per-interval values (e.g. mass per revolution).
+/// The start-up MSER-5 finds is cut off only when it differs from the rest beyond 2 standard
+/// errors (on short series MSER-5 also cuts noise).
 /// Up to `max_batches` batches of equal size form the interval (10 by default), each at
 /// least `min_batch_size` samples long (2 by default; one screw revolution for sub-revolution
 /// samples, so that the flight's pulsation averages out within a batch); a drift of more

@@ -30,6 +30,23 @@ TEST(SteadyState, StartUpStepIsTruncated) {
   EXPECT_LT(e.relative_half_width(), 0.01);
 }
 
+TEST(SteadyState, ShortSeriesKeepsAHeadWithinItsNoise) {
+  // The section flux of the main job's 10 deg virgin run, its first 5 turns in quarter turns
+  // (g/rev, 2026-12-21): MSER-5 cuts the first 5 samples, whose mean is 0.8 standard errors
+  // below the rest; they are kept.
+  const std::vector<double> flux{8.72, 7.71, 7.91, 8.58, 8.08, 7.95, 8.17, 8.75, 8.23, 8.17,
+                                 8.12, 8.83, 8.27, 8.11, 8.44, 8.81, 8.12, 7.63, 8.58, 8.18};
+  EXPECT_EQ(mser5_truncation(flux), 5u);
+  const auto e = estimate_steady(flux, 10, 4);
+  ASSERT_TRUE(e.steady) << e.reason;
+  EXPECT_EQ(e.start, 0u);
+  EXPECT_EQ(e.batches, 5);
+  // A head 1 g/rev off (5 standard errors) is cut as before.
+  auto stepped = flux;
+  for (size_t i = 0; i < 5; ++i) stepped[i] -= 1.0;
+  EXPECT_EQ(estimate_steady(stepped, 10, 4).start, 5u);
+}
+
 TEST(SteadyState, IntervalCoversTheTruthAboutNineteenTimesInTwenty) {
   int covered = 0;
   const int trials = 400;
