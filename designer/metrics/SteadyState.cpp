@@ -87,7 +87,8 @@ BatchMeans batch_means(const std::vector<double>& x, size_t start, int max_batch
   b.mean = std::accumulate(b.means.begin(), b.means.end(), 0.0) / batches;
   double ss = 0;
   for (double v : b.means) ss += (v - b.mean) * (v - b.mean);
-  b.half_width = t975(batches - 1) * std::sqrt(ss / (batches - 1)) / std::sqrt(static_cast<double>(batches));
+  b.sd = std::sqrt(ss / (batches - 1));
+  b.half_width = t975(batches - 1) * b.sd / std::sqrt(static_cast<double>(batches));
   return b;
 }
 
@@ -105,11 +106,8 @@ bool keep_head_within_noise(const std::vector<double>& x, size_t cut, int max_ba
   const BatchMeans rest = batch_means(x, cut, max_batches, min_batch_size);
   const size_t batches = rest.means.size();
   if (batches < 2) return false;
-  double ss = 0;
-  for (double v : rest.means) ss += (v - rest.mean) * (v - rest.mean);
-  const double sd = std::sqrt(ss / static_cast<double>(batches - 1));
   const double size = static_cast<double>((x.size() - cut) / batches);
-  const double se = sd * std::sqrt(size / static_cast<double>(cut) + 1.0 / static_cast<double>(batches));
+  const double se = rest.sd * std::sqrt(size / static_cast<double>(cut) + 1.0 / static_cast<double>(batches));
   return std::abs(mean_of(x, 0, cut) - rest.mean) <= 2 * se;
 }
 

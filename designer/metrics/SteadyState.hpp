@@ -40,6 +40,7 @@ struct SteadyEstimate {
 struct BatchMeans {
   std::vector<double> means;
   double mean = 0;
+  double sd = 0;  ///< standard deviation of the batch means
   double half_width = 0;
 };
 [[nodiscard]] BatchMeans batch_means(const std::vector<double>& x, size_t start, int max_batches, int min_batch_size);

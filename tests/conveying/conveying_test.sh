@@ -25,6 +25,16 @@ ci=$(field m_rev_ci95_g 2>/dev/null)
 awk -v m="$m_rev" -v c="$ci" 'BEGIN { exit !(m > 0.5 && c > 0 && c < m) }' &&
   pass "mass is conveyed: m_rev $m_rev g/rev, 95 % interval ±$ci (finite, narrower than m_rev)" ||
   { fail "m_rev '$m_rev' ± '$ci'"; cat "$work/run.txt"; }
+# m_rev comes from the section flux; the outlet's count over the same window measures the
+# same flow (at smoke's few particles the two agree within their intervals plus 15 %).
+outlet=$(field m_rev_outlet_g 2>/dev/null)
+outlet_ci=$(field m_rev_outlet_ci95_g 2>/dev/null)
+[[ $(field m_rev_source 2>/dev/null) == "section flux" ]] &&
+  awk -v m="$m_rev" -v c="$ci" -v o="$outlet" -v oc="$outlet_ci" \
+    'BEGIN { d = m - o; if (d < 0) d = -d; exit !(o > 0 && d <= c + oc + 0.15 * m) }' &&
+  grep -q "from the section flux; through the outlet" "$work/run.txt" &&
+  pass "m_rev from the section flux ($m_rev), the outlet beside it ($outlet ± $outlet_ci g/rev)" ||
+  fail "section flux $m_rev ± $ci against the outlet '$outlet' ± '$outlet_ci'"
 [[ $(field status 2>/dev/null) == ok ]] && grep -q "^m_rev .* g/rev (95 % interval" "$work/run.txt" &&
   grep -q "^mass flow .* kg/h" "$work/run.txt" && grep -q "^eta " "$work/run.txt" &&
   pass "status ok; prints m_rev, mass flow and eta" || { fail "printed result"; cat "$work/run.txt"; }
