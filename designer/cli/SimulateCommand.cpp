@@ -102,7 +102,7 @@ Runner add_simulate_command(CLI::App& app) {
       fmt::print("m_rev       {:.3f} ± {:.3f} g/rev (95 % interval, ±{:.1f} %, {} batches){}\n", r.m_rev * 1e3,
                  r.m_rev_half_width * 1e3, 100 * r.m_rev_half_width / r.m_rev, r.estimate.batches,
                  r.ci_target_met ? "" : "  [wider than the target]");
-      if (r.rate_source == "section flux") {
+      if (r.from_section_flux()) {
         fmt::print("            from the section flux; through the outlet {:.3f} ± {:.3f} g/rev over the same window\n",
                    r.m_rev_outlet * 1e3, r.m_rev_outlet_half_width * 1e3);
       }

@@ -56,6 +56,9 @@ double revolution_period(double rpm) {
 /// Even: each round settles for half a sample, and the samples must start on a multiple of
 /// the sample's steps (fix print writes on those).
 constexpr int kPrefillRounds = 6;
+// Batches of m_rev's interval at most (each at least one revolution), and of the outlet's
+// interval over the same window beside it.
+constexpr int kMaxBatches = 10;
 static_assert(kPrefillRounds % 2 == 0);
 
 // LIGGGHTS seeds of one replicate (primes > 10000, all derived from --seed; the material
@@ -251,7 +254,7 @@ metrics::SteadyEstimate steady_part(const std::vector<double>& x, const Request&
     e.reason = "no flow";
     return e;
   }
-  auto e = metrics::estimate_steady(std::vector<double>(x.begin() + static_cast<long>(from), x.end()), 10,
+  auto e = metrics::estimate_steady(std::vector<double>(x.begin() + static_cast<long>(from), x.end()), kMaxBatches,
                                     r.settings.samples_per_revolution);
   e.start += from;
   return e;
@@ -435,7 +438,7 @@ std::string series_svg(const Result& r, const Request& q) {
     cumulative.y.push_back(r.sample_out[i] * 1e3 / 10);
   }
   const std::string per = " per 1/" + std::to_string(q.settings.samples_per_revolution) + " rev [g/rev]";
-  const bool flux = r.rate_source == "section flux";
+  const bool flux = r.from_section_flux();
   report::Series rate{(flux ? "section flux" : "outlet rate") + per, {}, {}, "#ff7f0e", true};
   report::Series outlet_rate{"outlet rate" + per, {}, {}, "#9467bd", true};
   const double step = 1.0 / q.settings.samples_per_revolution;
@@ -854,7 +857,7 @@ Result analyse(const fs::path& folder, const Request& q) {
   r.sample_particles = s.inside_n;
   r.sample_rate = sample_rates(s, q);
   r.sample_outlet_rate = outlet_rates(s, q);
-  r.rate_source = s.section.empty() ? "outlet" : "section flux";
+  r.rate_source = s.section.empty() ? "outlet" : Result::kSectionFlux;
   r.simulated_time = s.time.empty() ? 0 : s.time.back();
   r.revolutions = r.simulated_time / period;
   for (double n : s.inside_n) r.particle_steps += n * st.chunk_steps;
@@ -884,7 +887,8 @@ Result analyse(const fs::path& folder, const Request& q) {
   r.status = Status::ok;
   r.m_rev = e.mean;
   r.m_rev_half_width = e.half_width;
-  const auto outlet = metrics::batch_means(r.sample_outlet_rate, e.start, 10, q.settings.samples_per_revolution);
+  const auto outlet =
+      metrics::batch_means(r.sample_outlet_rate, e.start, kMaxBatches, q.settings.samples_per_revolution);
   r.m_rev_outlet = outlet.mean;
   r.m_rev_outlet_half_width = outlet.half_width;
   r.mass_flow = r.m_rev / period;

@@ -135,6 +135,8 @@ struct Result {
   /// What m_rev is the mean of: "section flux" (the channel's mean axial mass flux) or
   /// "outlet" (the mass counted through the outlet; runs recorded before 2026-12-21).
   std::string rate_source;
+  [[nodiscard]] bool from_section_flux() const { return rate_source == kSectionFlux; }
+  static constexpr const char* kSectionFlux = "section flux";
   /// The outlet's count over the same window (batch means), the check beside the section
   /// flux: in steady state both measure the same flow.
   double m_rev_outlet = 0, m_rev_outlet_half_width = 0;
