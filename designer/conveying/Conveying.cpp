@@ -790,6 +790,13 @@ dem::CaseWriter conveying_case(const Request& r, const fs::path& geometry_dir) {
   w.number("rpm", r.rpm, "screw speed, 1/min");
   w.number("period", period, "s, one screw revolution");
   w.number("curvature", kCurvatureDeg, "degrees, mesh curvature for contact history across facets");
+  // One-sided walls, engine patch 0007 (superquadrics only): a particle wholly behind a facet
+  // still touches it while its centre is this deep. Half of each mesh's thinnest solid, so
+  // that a particle on the far side of a flight is never pushed from its near face.
+  w.number("barrel_solid", (spec.barrel.wall_thickness - spec.barrel.grooves.depth) / 2,
+           "m, one-sided walls: the barrel is solid this deep (half its wall under the grooves)");
+  w.number("hopper_solid", spec.hopper.wall_thickness / 2, "m, the hopper: half its wall");
+  w.number("screw_solid", spec.screw.flight_width / 2, "m, the screw: half its flight's width");
   w.number("feed_rate", kFeedFactor * capacity,
            fmt::format("kg/s, {} x the channel's capacity at eta = 1 ({} kg/m3 bulk)", format_number(kFeedFactor),
                        format_number(r.material.bulk_density_estimate)));

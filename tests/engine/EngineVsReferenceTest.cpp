@@ -186,6 +186,40 @@ TEST(EngineVsReference, OneSidedWallPushesAPlateletPressedThroughItBack) {
   }
 }
 
+// Patch 0007: with one_sided_depth the wall is a solid that thick. A platelet wholly behind the
+// plate with its centre 1 mm deep (flung through the barrel by the flight tip at fast, docs/
+// conveying.md) is pushed back to the front when the depth reaches it, and left alone when the
+// depth is shallower than its centre or one_sided is off.
+TEST(EngineVsReference, OneSidedDepthPushesAPlateletWhollyBehindTheWallBack) {
+  const auto run = [](const std::string& one_sided, const std::string& depth) {
+    return run_engine(
+        "one_sided_superquadric.in",
+        "-var z0 -0.001 -var one_sided " + one_sided + " -var depth " + depth + " -var source " DESIGNER_SOURCE_DIR,
+        "one-sided-depth-" + one_sided + "-" + depth);
+  };
+  const auto solid = run("yes", "0.0015");
+  ASSERT_GT(solid.size(), 10u);
+  EXPECT_GT(solid.back()[1], 0.0006) << "in front of the plate and out of contact";
+  EXPECT_GT(solid.back()[2], 0.0);
+  for (const auto& [one_sided, depth] : {std::pair{"yes", "0.0008"}, std::pair{"no", "0.0015"}}) {
+    const auto rows = run(one_sided, depth);
+    ASSERT_GT(rows.size(), 10u) << one_sided << " " << depth;
+    EXPECT_EQ(rows.back()[1], -0.001) << one_sided << " " << depth;
+    EXPECT_EQ(rows.back()[2], 0.0) << one_sided << " " << depth;
+  }
+}
+
+// Patch 0008: a platelet whose centre is behind both faces of a concave crease and over neither
+// (in the wedge behind the crease: a platelet flung through the bore between two facets, docs/
+// conveying.md) is pushed back into the valley by one of them; before, neither took it.
+TEST(EngineVsReference, OneSidedWallPushesAPlateletBehindAConcaveCreaseBack) {
+  const auto rows =
+      run_engine("crease_superquadric.in", "-var one_sided yes -var source " DESIGNER_SOURCE_DIR, "crease-yes");
+  ASSERT_GT(rows.size(), 10u);
+  EXPECT_GT(rows.back()[1], 0.0006) << "back in the valley and out of contact";
+  EXPECT_GT(rows.back()[2], 0.0);
+}
+
 // Superquadric platelets (regrind-like, 6 x 4 x 1.2 mm, blockiness 6/2), tilted so that the
 // normal force has a lever arm: columns step, vz1, vz2, fz1, translational and rotational energy.
 TEST(EngineVsReference, SuperquadricPairConservesMomentumAndNeverGainsEnergy) {
