@@ -214,7 +214,9 @@ TEST(EngineVsReference, OneSidedDepthPushesAPlateletWhollyBehindTheWallBack) {
 // conveying.md) is pushed back into the valley by one of them; before, neither took it.
 TEST(EngineVsReference, OneSidedWallPushesAPlateletBehindAConcaveCreaseBack) {
   const auto rows =
-      run_engine("crease_superquadric.in", "-var one_sided yes -var source " DESIGNER_SOURCE_DIR, "crease-yes");
+      run_engine("one_sided_superquadric.in",
+                 "-var mesh crease.stl -var x0 0.0 -var y0 0.002 -var one_sided yes -var source " DESIGNER_SOURCE_DIR,
+                 "crease-yes");
   ASSERT_GT(rows.size(), 10u);
   EXPECT_GT(rows.back()[1], 0.0006) << "back in the valley and out of contact";
   EXPECT_GT(rows.back()[2], 0.0);
