@@ -8,6 +8,7 @@
 #include <cctype>
 #include <chrono>
 #include <cmath>
+#include <cstdlib>
 #include <ctime>
 #include <fstream>
 #include <limits>
@@ -951,6 +952,15 @@ Result simulate(const Request& q, const Context& c) {
   const fs::path folder = c.out / "runs" / hash;
 
   dem::RunOptions run = c.run;
+  // The step the engine reached, from its newest thermo line (it starts with the step): the
+  // only progress there is while the channel fills, before the first sample.
+  long step_reached = 0;
+  run.on_progress = [&step_reached, outer = c.run.on_progress](double elapsed, const std::string& line) {
+    if (!line.empty()) step_reached = std::strtol(line.c_str(), nullptr, 10);
+    if (outer) outer(elapsed, line);
+  };
+  const Stepping steps = stepping(q);
+  const long fill_steps = kPrefillRounds * (steps.chunk_steps / 2) + spinup_samples(q.settings) * steps.chunk_steps;
   bool stop_requested = false;
   double last_report = -1e9;
   run.watch = [&](const fs::path& work_dir) {
@@ -970,8 +980,8 @@ Result simulate(const Request& q, const Context& c) {
       const Result now = analyse(work_dir, q);
       if (now.sample_time.empty()) {  // no samples before the time axis starts
         const std::string spinup = spinup_description(q.settings);
-        c.say(fmt::format("  {:5.0f} s: filling the channel (pre-fill{})", elapsed,
-                          spinup.empty() ? "" : ", then " + spinup));
+        c.say(fmt::format("  {:5.0f} s: filling the channel, step {} of {} (pre-fill{})", elapsed,
+                          std::min(step_reached, fill_steps), fill_steps, spinup.empty() ? "" : ", then " + spinup));
         return;
       }
       std::string estimate = "not steady yet";

@@ -37,9 +37,9 @@ std::string read_or_empty(const fs::path& path) {
   return text.str();
 }
 
-// The newest line of the log that starts with a number (a thermo row).
-std::string last_thermo_line(const fs::path& log) {
-  std::ifstream in(log, std::ios::ate);
+// The newest line of a LIGGGHTS output that starts with a number (a thermo row).
+std::string last_thermo_line(const fs::path& output) {
+  std::ifstream in(output, std::ios::ate);
   if (!in) return {};
   const auto size = static_cast<long>(in.tellg());
   const long start = std::max(0L, size - 4096);
@@ -205,7 +205,9 @@ RunResult run_case(const CaseWriter& writer, const fs::path& folder, const RunOp
       break;
     } else {
       if (Clock::now() - last_progress > std::chrono::seconds(1)) {
-        if (options.on_progress) options.on_progress(elapsed, last_thermo_line(staging / kLog));
+        // The screen output, not the log: LIGGGHTS flushes the screen after every thermo
+        // line, while the log sits in a 32 KB buffer for minutes in a slow run.
+        if (options.on_progress) options.on_progress(elapsed, last_thermo_line(staging / kScreen));
         if (options.watch) options.watch(staging);
         last_progress = Clock::now();
       }
