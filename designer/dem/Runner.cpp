@@ -37,7 +37,21 @@ std::string read_or_empty(const fs::path& path) {
   return text.str();
 }
 
-// The newest line of a LIGGGHTS output that starts with a number (a thermo row).
+// A thermo row: numbers only. ("1 by 1 by 2 MPI processor grid" starts with one too.)
+bool is_thermo_row(const std::string& line) {
+  std::istringstream words(line);
+  std::string word;
+  int count = 0;
+  while (words >> word) {
+    char* end = nullptr;
+    std::strtod(word.c_str(), &end);
+    if (end == word.c_str() || *end != '\0') return false;
+    ++count;
+  }
+  return count > 0;
+}
+
+// The newest thermo row of a LIGGGHTS output.
 std::string last_thermo_line(const fs::path& output) {
   std::ifstream in(output, std::ios::ate);
   if (!in) return {};
@@ -46,8 +60,7 @@ std::string last_thermo_line(const fs::path& output) {
   in.seekg(start);
   std::string line, last;
   while (std::getline(in, line)) {
-    const auto first = line.find_first_not_of(' ');
-    if (first != std::string::npos && std::isdigit(static_cast<unsigned char>(line[first]))) last = line;
+    if (is_thermo_row(line)) last = line;
   }
   return last;
 }
