@@ -88,6 +88,14 @@ double spinup_turns(const Settings& s) {
   return spinup_samples(s) * s.spinup_speed_factor / s.samples_per_revolution;
 }
 
+// Steps of settling per pre-fill round (half a sample) and of the spin-up (whole samples').
+int settle_steps(const Stepping& st) {
+  return st.chunk_steps / 2;
+}
+int spinup_steps(const Settings& s, const Stepping& st) {
+  return spinup_samples(s) * st.chunk_steps;
+}
+
 Stepping stepping(const Request& r) {
   const auto& s = r.settings;
   const double dt_max = s.dt_fraction * materials::contact_time(r.material, r.shape, 1.0 / s.stiffness_scale);
@@ -832,11 +840,11 @@ dem::CaseWriter conveying_case(const Request& r, const fs::path& geometry_dir) {
   w.list("prefill_seed", prefill_seeds, "pre-fill placement seeds, one round each (primes > 10000)");
   w.number("drag_gamma", materials::mean_particle_mass(r.material, r.shape) / kSettleTau,
            fmt::format("kg/s, settling drag: mean particle mass / {} s", format_number(kSettleTau)));
-  w.number("settle_steps", st.chunk_steps / 2, "steps of settling per pre-fill round: half a sample");
+  w.number("settle_steps", settle_steps(st), "steps of settling per pre-fill round: half a sample");
   w.number("spinup_factor", r.settings.spinup_speed_factor, "spin-up: times the screw speed");
   w.number("spinup_turns", spinup_turns(r.settings), "spin-up: turns of the screw");
   w.number("spinup_period", period / r.settings.spinup_speed_factor, "s, spin-up: one revolution");
-  w.number("spinup_steps", spinup_samples(r.settings) * st.chunk_steps, "spin-up: steps (whole samples')");
+  w.number("spinup_steps", spinup_steps(r.settings, st), "spin-up: steps (whole samples')");
   const FluxZone flux = flux_zone(spec, r_max);
   w.number("flux_zlo", flux.zlo, "m, section flux: from the hopper opening's downstream edge (whole leads)");
   w.number("flux_zhi", flux.zhi, "m, section flux: to just before the outlet");
@@ -960,7 +968,7 @@ Result simulate(const Request& q, const Context& c) {
     if (outer) outer(elapsed, line);
   };
   const Stepping steps = stepping(q);
-  const long fill_steps = kPrefillRounds * (steps.chunk_steps / 2) + spinup_samples(q.settings) * steps.chunk_steps;
+  const long fill_steps = kPrefillRounds * settle_steps(steps) + spinup_steps(q.settings, steps);
   bool stop_requested = false;
   double last_report = -1e9;
   run.watch = [&](const fs::path& work_dir) {
