@@ -43,9 +43,7 @@ bool is_thermo_row(const std::string& line) {
   std::string word;
   int count = 0;
   while (words >> word) {
-    char* end = nullptr;
-    std::strtod(word.c_str(), &end);
-    if (end == word.c_str() || *end != '\0') return false;
+    if (!core::parse_number(word)) return false;
     ++count;
   }
   return count > 0;
