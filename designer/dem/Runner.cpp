@@ -216,9 +216,9 @@ RunResult run_case(const CaseWriter& writer, const fs::path& folder, const RunOp
       break;
     } else {
       if (Clock::now() - last_progress > std::chrono::seconds(1)) {
-        // The screen output, not the log: LIGGGHTS flushes the screen after every thermo
-        // line, while the log sits in a 32 KB buffer for minutes in a slow run.
-        if (options.on_progress) options.on_progress(elapsed, last_thermo_line(staging / kScreen));
+        // The log, which the templates flush after every thermo line (thermo_modify flush
+        // yes); the screen output is a fully buffered stdout that can lag minutes behind.
+        if (options.on_progress) options.on_progress(elapsed, last_thermo_line(staging / kLog));
         if (options.watch) options.watch(staging);
         last_progress = Clock::now();
       }

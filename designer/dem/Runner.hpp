@@ -22,7 +22,7 @@ struct RunOptions {
   int ranks = 1;                 ///< > 1 runs through mpirun
   double timeout_s = 3600;       ///< wall-clock limit of the run
   /// Called about every second while the engine runs: seconds so far and the newest
-  /// thermo line of its screen output (for progress displays; "" before the first).
+  /// thermo line of its log (for progress displays; "" before the first).
   std::function<void(double elapsed_s, const std::string& last_line)> on_progress;
   /// Called about every second with the folder the engine runs in, to read its outputs
   /// while it runs and to write files the script reads back (a stop request).

@@ -80,6 +80,24 @@ TEST(DemCase, MaterialBlockGivesBothTypePairsAndTheSizeDistribution) {
   }
 }
 
+// The runner's progress reads the newest thermo row from the log while the engine runs; the
+// log (like the screen output) is only written out when flushed, so every thermo_modify in a
+// shipped template must say flush yes (a later thermo_style drops it, hence every one).
+TEST(DemCase, EveryShippedTemplateFlushesTheLogAfterEachThermoLine) {
+  size_t checked = 0;
+  for (const auto& entry : fs::directory_iterator(templates_folder())) {
+    if (entry.path().extension() != ".in") continue;
+    std::ifstream in(entry.path());
+    std::string line;
+    while (std::getline(in, line)) {
+      if (line.rfind("thermo_modify", 0) != 0) continue;
+      EXPECT_NE(line.find("flush yes"), std::string::npos) << entry.path().filename() << ": " << line;
+      ++checked;
+    }
+  }
+  EXPECT_GE(checked, 3u);  // common_setup.in once, conveying.in twice
+}
+
 TEST(DemCase, TableReaderTakesTitlesAndToleratesACutLastRow) {
   const fs::path file = fs::temp_directory_path() / ("designer-table-" + std::to_string(::getpid()) + ".txt");
   std::ofstream(file) << "z_die_m force_n ke_j\n0.05 1 0.1\n0.04 2 0.2\n0.03 3";
