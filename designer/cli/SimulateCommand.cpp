@@ -27,6 +27,7 @@ struct SimulateArgs {
   std::string library;
   int ranks = 1;
   double timeout_s = 0;               // 0: the fidelity's default
+  double checkpoint_every_s = 600;    // 0: no checkpoints
   std::vector<std::string> settings;  // name=value changes to the fidelity's preset
 };
 
@@ -43,6 +44,8 @@ Runner add_simulate_command(CLI::App& app) {
   command->add_option("--timeout", args->timeout_s,
                       "wall-clock limit of the run, s (default 30 min smoke, 3 h fast, 14 days paper)");
   command->add_option("--out", args->out, "results folder (default results/<study name>)");
+  command->add_option("--checkpoint-every", args->checkpoint_every_s,
+                      "wall seconds between checkpoints that a run started again goes on from (default 600; 0: none)");
   add_setting_option(*command, args->settings,
                      "change one setting of the fidelity preset (repeatable; to measure a simplification):");
   command->add_option("--library", args->library, "material folder (default: $DESIGNER_MATERIALS or materials/)");
@@ -59,6 +62,10 @@ Runner add_simulate_command(CLI::App& app) {
     apply_setting_flags(request.settings, args->settings, issues);
     if (args->ranks < 1 || args->ranks > 1024) {
       issues.push_back({"--ranks", fmt::format("= {}: must be in 1..1024", args->ranks)});
+    }
+    if (!(args->checkpoint_every_s == 0 || (args->checkpoint_every_s >= 1 && args->checkpoint_every_s <= 86400))) {
+      issues.push_back({"--checkpoint-every", fmt::format("= {}: must be 0 (none) or in 1..86400 s",
+                                                          core::format_number(args->checkpoint_every_s))});
     }
     if (args->timeout_s < 0) {
       issues.push_back({"--timeout", fmt::format("= {}: must be > 0 s", core::format_number(args->timeout_s))});
@@ -78,7 +85,8 @@ Runner add_simulate_command(CLI::App& app) {
     context.out = args->out.empty() ? fs::path("results") / study.name : fs::path(args->out);
     context.run.engine = dem::default_engine_path();
     context.run.ranks = args->ranks;
-    context.run.timeout_s = args->timeout_s > 0 ? args->timeout_s : conveying::default_timeout_s(evaluation.fidelity);
+    context.run.timeout_s = args->timeout_s > 0 ? args->timeout_s : conveying::default_timeout_s(request.settings);
+    context.run.checkpoint_every_s = args->checkpoint_every_s;
     context.command_line = command_line();
     context.say = [](const std::string& line) {
       fmt::print("{}\n", line);
@@ -94,7 +102,9 @@ Runner add_simulate_command(CLI::App& app) {
     try {
       r = conveying::simulate(request, context);
     } catch (const core::Interrupted&) {
-      fmt::print(stderr, "\ndesigner: interrupted; the unfinished run is discarded, finished runs are kept\n");
+      fmt::print(stderr,
+                 "\ndesigner: interrupted; finished runs are kept, and the same command goes on from the unfinished "
+                 "run's last checkpoint if it wrote one\n");
       return 130;
     }
     const double period = 60 / request.rpm;
@@ -124,6 +134,14 @@ Runner add_simulate_command(CLI::App& app) {
     fmt::print("wall time   {:.1f} s, of which LIGGGHTS {:.1f} s ({:.2e} particle-steps/s){}\n", r.total_wall_s,
                r.engine_wall_s, r.engine_wall_s > 0 ? r.particle_steps / r.engine_wall_s : 0.0,
                r.reused ? "  [re-used: finished before]" : "");
+    if (r.segments.size() > 1) {
+      double lost = 0;
+      for (const auto& segment : r.segments) lost += segment.lost_wall_s;
+      fmt::print(
+          "resumed     {} time{} from a checkpoint (the last from checkpoint {}); {:.0f} s of engine time "
+          "lost to the interruptions\n",
+          r.segments.size() - 1, r.segments.size() == 2 ? "" : "s", r.segments.back().from_checkpoint, lost);
+    }
     fmt::print("results     {}/ (metrics.json, throughput.csv, throughput.svg, provenance.json, log.liggghts)\n",
                r.folder.string());
     return r.status == conveying::Status::ok ? 0 : static_cast<int>(core::ExitCode::design_failed);

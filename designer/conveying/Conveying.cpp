@@ -22,6 +22,7 @@
 #include "designer/core/Interrupt.hpp"
 #include "designer/core/StagingDir.hpp"
 #include "designer/core/Text.hpp"
+#include "designer/dem/Checkpoints.hpp"
 #include "designer/dem/Engine.hpp"
 #include "designer/dem/MaterialBlock.hpp"
 #include "designer/geometry/FeedZoneExport.hpp"
@@ -49,6 +50,22 @@ constexpr const char* kSeries = "throughput.txt";
 constexpr const char* kControl = "control.in";
 constexpr const char* kMetrics = "metrics.json";
 constexpr const char* kStopRecord = "stop.txt";  ///< "<samples> <reason>": what the stop rule saw
+// resume.in of a fresh start: the time axis' counters from zero. templates/checkpoint.in
+// writes the same variables with a checkpoint's values, and designer puts them here to resume.
+constexpr const char* kFreshStart =
+    "# a fresh start (designer puts a checkpoint's state.in here to resume from it)\n"
+    "variable resumed equal 0\n"
+    "variable resume_restart string none\n"
+    "variable resume_samples equal 0\n"
+    "variable resume_steps equal 0\n"
+    "variable resume_chunk equal 1\n"
+    "variable resume_out_kg equal 0\n"
+    "variable resume_out_n equal 0\n"
+    "variable resume_fed_n equal 0\n"
+    "variable resume_trapped_n equal 0\n"
+    "variable resume_lost_n equal 0\n"
+    "variable record_mode string file\n"
+    "variable checkpoint_done equal 0\n";
 
 double revolution_period(double rpm) {
   return 60.0 / rpm;
@@ -477,6 +494,66 @@ std::string series_svg(const Result& r, const Request& q) {
   return report::line_plot(plot);
 }
 
+// Cuts a run folder's outputs back to a checkpoint before the engine goes on from it: the
+// series to the checkpoint's samples (the engine appends after them), and no stop decision
+// (the stop rule decides again on the same data).
+void rewind_to_checkpoint(const fs::path& work_dir, const fs::path& checkpoint) {
+  const std::string state = core::read_text_file(checkpoint / "state.in", "checkpoint state");
+  const std::string key = "variable resume_samples equal ";
+  const auto at = state.find(key);
+  const long samples = at == std::string::npos ? -1 : std::strtol(state.c_str() + at + key.size(), nullptr, 10);
+  if (samples < 0)
+    throw std::runtime_error(fmt::format("{}: no resume_samples line", (checkpoint / "state.in").string()));
+  std::ifstream in(work_dir / kSeries);
+  std::string kept, line;
+  long rows = 0;
+  while (std::getline(in, line) && rows < samples) {
+    const bool data = !line.empty() && (std::isdigit(static_cast<unsigned char>(line[0])) || line[0] == '-');
+    if (data) ++rows;
+    kept += line + "\n";
+  }
+  if (rows < samples) {
+    throw std::runtime_error(fmt::format("{} has {} samples, its checkpoint {}: the series is not the checkpoint's",
+                                         (work_dir / kSeries).string(), rows, samples));
+  }
+  core::write_file_atomic(work_dir / kSeries, kept);
+  std::error_code ignored;
+  fs::remove(work_dir / kStopRecord, ignored);
+  core::write_file_atomic(work_dir / kControl,
+                          "# designer rewrites this file to stop the run\nvariable keep_running equal 1\n");
+}
+
+// "ETA ~12 min (to about revolution 7.5), at most 40 min": when the interval will likely be
+// tight (its half-width shrinks with the square root of the window), and the revolution limit.
+std::string eta_text(const Result& now, const Request& q, double revolutions_per_s) {
+  if (!(revolutions_per_s > 0)) return "";
+  const auto& s = q.settings;
+  double likely = s.min_revolutions;
+  if (now.status == Status::ok && now.m_rev > 0) {
+    const double window = now.window_end_rev - now.window_start_rev;
+    const double ratio = now.m_rev_half_width / now.m_rev / s.ci_target;
+    likely = std::max({likely, now.window_start_rev + window * ratio * ratio, now.window_start_rev + s.min_batches});
+  } else {
+    likely = std::max(likely, now.revolutions + s.min_batches);
+  }
+  likely = std::min(std::max(likely, now.revolutions), s.max_revolutions);
+  const double minutes = (likely - now.revolutions) / revolutions_per_s / 60;
+  const double most = (s.max_revolutions - now.revolutions) / revolutions_per_s / 60;
+  return fmt::format("; ETA ~{:.0f} min (to about revolution {:.1f}), at most {:.0f} min", minutes, likely, most);
+}
+
+// "checkpoint 3, 4 min ago" for the progress line; "" without one.
+std::string checkpoint_text(const fs::path& work_dir) {
+  const auto all = dem::list_checkpoints(work_dir);
+  if (all.empty()) return "";
+  std::error_code ec;
+  const auto written = fs::last_write_time(all.back().folder, ec);
+  if (ec) return "";
+  const double age = std::chrono::duration<double>(fs::file_time_type::clock::now() - written).count();
+  return age < 120 ? fmt::format("; checkpoint {} {:.0f} s ago", all.back().number, age)
+                   : fmt::format("; checkpoint {} {:.0f} min ago", all.back().number, age / 60);
+}
+
 }  // namespace
 
 std::string_view status_name(Status status) {
@@ -497,16 +574,23 @@ std::string_view status_name(Status status) {
   return "?";
 }
 
-double default_timeout_s(Fidelity fidelity) {
-  switch (fidelity) {
+double default_timeout_s(const Settings& settings) {
+  double base = 14 * 86400;
+  switch (settings.fidelity) {
     case Fidelity::smoke:
-      return 1800;
+      base = 1800;
+      break;
     case Fidelity::fast:
-      return 3 * 3600;
+      base = 3 * 3600;
+      break;
     case Fidelity::paper:
       break;
   }
-  return 14 * 86400;
+  // Stiffer contacts and shorter steps take more steps per revolution (dt ~ 1/sqrt(k)).
+  const Settings preset = settings_for(settings.fidelity);
+  const double steps =
+      std::sqrt(settings.stiffness_scale / preset.stiffness_scale) * preset.dt_fraction / settings.dt_fraction;
+  return base * std::max(1.0, steps);
 }
 
 std::string spinup_description(const Settings& s) {
@@ -856,6 +940,9 @@ dem::CaseWriter conveying_case(const Request& r, const fs::path& geometry_dir) {
            fmt::format("samples at most: {} revolutions", format_number(r.settings.max_revolutions)));
   w.block("materials.in", dem::material_block(r.material, {r.shape, 1.0, r.seed, r.settings.stiffness_scale}));
   w.block(kControl, "# designer rewrites this file to stop the run\nvariable keep_running equal 1\n");
+  w.block(dem::kResumeFile, kFreshStart);
+  w.block(dem::kCheckpointRequest, "# designer asks for checkpoints here\nvariable checkpoint_request equal 0\n");
+  w.file("checkpoint.in", dem::templates_folder() / "checkpoint.in");
   for (const char* mesh : {"barrel_bore", "hopper_walls", "screw", "outlet", "insertion"}) {
     w.file(std::string(mesh) + ".stl", geometry_dir / "meshes" / (std::string(mesh) + ".stl"));
   }
@@ -971,6 +1058,10 @@ Result simulate(const Request& q, const Context& c) {
   const long fill_steps = kPrefillRounds * settle_steps(steps) + spinup_steps(q.settings, steps);
   bool stop_requested = false;
   double last_report = -1e9;
+  run.on_resume = rewind_to_checkpoint;
+  run.say = c.say;
+  // Simulated revolutions per wall second in this process, for the ETA.
+  double first_revolutions = -1, first_elapsed = 0;
   run.watch = [&](const fs::path& work_dir) {
     std::string why;
     if (!stop_requested && should_stop(work_dir, q, why)) {
@@ -997,9 +1088,13 @@ Result simulate(const Request& q, const Context& c) {
         estimate = fmt::format("m_rev {:.3f} ± {:.3f} g/rev", now.m_rev * 1e3, now.m_rev_half_width * 1e3);
       }
       const double particles = now.sample_particles.empty() ? 0 : now.sample_particles.back();
-      c.say(fmt::format("  {:5.0f} s: {:.2f} of at most {} revolutions, {:.0f} particles, {:.1f} g out, {}", elapsed,
-                        now.revolutions, format_number(q.settings.max_revolutions), particles,
-                        now.sample_out.empty() ? 0.0 : now.sample_out.back() * 1e3, estimate));
+      if (first_revolutions < 0) first_revolutions = now.revolutions, first_elapsed = elapsed;
+      const double rate =
+          elapsed > first_elapsed ? (now.revolutions - first_revolutions) / (elapsed - first_elapsed) : 0;
+      c.say(fmt::format("  {:5.0f} s: {:.2f} of at most {} revolutions, {:.0f} particles, {:.1f} g out, {}{}{}",
+                        elapsed, now.revolutions, format_number(q.settings.max_revolutions), particles,
+                        now.sample_out.empty() ? 0.0 : now.sample_out.back() * 1e3, estimate, eta_text(now, q, rate),
+                        checkpoint_text(work_dir)));
     }
   };
   if (c.say)
@@ -1016,6 +1111,7 @@ Result simulate(const Request& q, const Context& c) {
   }
   r.folder = ran.folder;
   r.reused = ran.reused;
+  r.segments = ran.segments;
   r.engine_wall_s = ran.wall_s;
   r.total_wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   // A finished run analysed again (its metrics were removed): the engine's time still counts.
@@ -1052,6 +1148,13 @@ Result simulate(const Request& q, const Context& c) {
         {"design", core::content_hash(spec_text(q.design))}}},
       {"geometry", geometry_dir.string()},
       {"simulated_section", spec_text(spec)}};
+  // The stretches of engine time the run took: more than one when it went on from checkpoints.
+  for (const auto& segment : ran.segments) {
+    provenance["segments"].push_back({{"from_checkpoint", segment.from_checkpoint},
+                                      {"wall_s", segment.wall_s},
+                                      {"lost_wall_s", segment.lost_wall_s},
+                                      {"ended", segment.ended}});
+  }
   core::write_file_atomic(r.folder / "throughput.csv", series_csv(r, q.rpm));
   core::write_file_atomic(r.folder / "throughput.svg", series_svg(r, q));
   core::write_file_atomic(r.folder / "provenance.json", provenance.dump(2) + "\n");

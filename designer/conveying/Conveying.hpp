@@ -73,9 +73,10 @@ struct Settings {
 /// "name=value" for each setting apply_setting knows, with its allowed range and meaning.
 [[nodiscard]] std::vector<std::string> setting_help();
 
-/// The default wall-clock limit of one run: far beyond a normal run of the preset (its
-/// revolution limit ends it), so that only a hung engine meets it.
-[[nodiscard]] double default_timeout_s(params::Fidelity fidelity);
+/// The default limit of one run's engine time (over all its resumed segments): far beyond a
+/// normal run at these settings (its revolution limit ends it), so that only a hung engine
+/// meets it. It grows with the steps per revolution that the stiffness and the step need.
+[[nodiscard]] double default_timeout_s(const Settings& settings);
 
 /// The spin-up in words, "3 turns at 2 x the speed"; empty when the settings have none.
 [[nodiscard]] std::string spinup_description(const Settings& settings);
@@ -127,11 +128,12 @@ struct Result {
                ? (lost_particles_per_rev + screw_particles_per_rev) / outflow_particles_per_rev
                : 0.0;
   }
-  double spinup_revolutions = 0;  ///< turns of the spin-up before the time axis (at its speed)
-  double particle_steps = 0;      ///< sum over the run (spin-up included) of particles x steps
-  double engine_wall_s = 0;       ///< the LIGGGHTS run
-  double total_wall_s = 0;        ///< this evaluation, geometry and analysis included
-  bool reused = false;            ///< the run had finished before
+  double spinup_revolutions = 0;       ///< turns of the spin-up before the time axis (at its speed)
+  double particle_steps = 0;           ///< sum over the run (spin-up included) of particles x steps
+  double engine_wall_s = 0;            ///< the LIGGGHTS run
+  double total_wall_s = 0;             ///< this evaluation, geometry and analysis included
+  bool reused = false;                 ///< the run had finished before
+  std::vector<dem::Segment> segments;  ///< the stretches of engine time (several when resumed)
   /// What m_rev is the mean of: "section flux" (the channel's mean axial mass flux) or
   /// "outlet" (the mass counted through the outlet; runs recorded before 2026-12-21).
   std::string rate_source;

@@ -11,14 +11,10 @@ namespace designer::core {
 
 namespace fs = std::filesystem;
 
-namespace {
-
 std::string host_name() {
   char name[256] = {};
   return ::gethostname(name, sizeof name - 1) == 0 ? std::string(name) : std::string("localhost");
 }
-
-}  // namespace
 
 fs::path staging_path(const fs::path& destination) {
   return destination.parent_path() /

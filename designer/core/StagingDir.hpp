@@ -3,6 +3,7 @@
 // the end, so that a failed or killed command leaves no half-written results behind.
 
 #include <filesystem>
+#include <string>
 
 namespace designer::core {
 
@@ -25,6 +26,9 @@ class StagingDir {
   std::filesystem::path staging_;
   bool committed_ = false;
 };
+
+/// This machine's name (for staging folders and run heartbeats).
+[[nodiscard]] std::string host_name();
 
 /// This process's staging folder for `destination`: `<parent>/.<name>.partial-<pid>@<host>`.
 [[nodiscard]] std::filesystem::path staging_path(const std::filesystem::path& destination);

@@ -153,7 +153,7 @@ Plan plan_header(const SweepSetup& s) {
   p.seed = s.seed;
   p.ranks = s.ranks;
   p.jobs = s.jobs;
-  p.timeout_s = s.timeout_s > 0 ? s.timeout_s : conveying::default_timeout_s(s.fidelity);
+  p.timeout_s = s.timeout_s > 0 ? s.timeout_s : conveying::default_timeout_s(changed_preset(s.fidelity, s.settings));
   p.command = s.command_line;
   p.library = fs::absolute(s.library).string();
   p.designer = s.designer.string();

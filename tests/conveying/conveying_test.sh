@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
 # A conveying simulation with the real engine at smoke fidelity (about 40 s on 2 cores):
 # mass is conveyed, m_rev has a finite confidence interval, every result file is written
-# and nothing is left half-written; a repeated command re-uses the run; bad input exits 2
-# naming the parameter and writes nothing.
+# and nothing is left half-written; a repeated command re-uses the run; a run killed after a
+# checkpoint goes on from it; bad input exits 2 naming the parameter and writes nothing.
 # Usage: conveying_test.sh <designer> <source dir>
 set -uo pipefail
 designer=$1
@@ -82,6 +82,72 @@ engines_here() { for p in $(pgrep -f liggghts-designer); do readlink "/proc/$p/c
   pass "Ctrl-C stops the engine, exits 130 and leaves only the finished evaluation" ||
   { fail "Ctrl-C (exit $status)"; cat "$work/int.txt"; }
 
+# --- checkpoints: kill -9 at a random moment after the first one, then go on from it ------
+# The same case as the first run, in another folder: the resumed run must finish, lose at most
+# one checkpoint interval of engine time, and give m_rev within the combined interval of the
+# uninterrupted run (a restart is not bit-identical: the trajectory differs from there on).
+every=3
+resumed_out=$work/resumed
+wait_for_checkpoint() {  # <folder> <number>: until a run folder of it holds checkpoint.<number>
+  for _ in $(seq 1 600); do
+    compgen -G "$1/runs/.*.partial-*/checkpoint.$2" > /dev/null && return 0
+    sleep 0.2
+  done
+  return 1
+}
+setsid "$designer" "${args[@]/$out/$resumed_out}" --checkpoint-every $every > "$work/killed.txt" 2>&1 &
+group=$!
+wait_for_checkpoint "$resumed_out" 1 && sleep "$(awk -v s=$RANDOM 'BEGIN { printf "%.1f", (s % 60) / 10 }')"
+kill -9 -- -$group
+wait $group 2> /dev/null
+"$designer" "${args[@]/$out/$resumed_out}" --checkpoint-every $every > "$work/resume.txt" 2>&1
+status=$?
+resumed_metrics=$(ls "$resumed_out"/runs/*/metrics.json 2>/dev/null | head -1)
+[[ $status -eq 0 && -s "$resumed_metrics" ]] && grep -q "^resuming from checkpoint [0-9]" "$work/resume.txt" &&
+  grep -q "^resumed     1 time from a checkpoint" "$work/resume.txt" &&
+  pass "killed with kill -9 after a checkpoint, the same command resumes from it and finishes" ||
+  { fail "resume after kill -9 (exit $status)"; cat "$work/killed.txt" "$work/resume.txt"; }
+python3 - "$metrics" "$resumed_metrics" "$(dirname "${resumed_metrics:-x}")/provenance.json" $every <<'PY' &&
+import json, sys
+plain, resumed, provenance, every = json.load(open(sys.argv[1])), json.load(open(sys.argv[2])), json.load(open(sys.argv[3])), float(sys.argv[4])
+segments = provenance["segments"]
+assert len(segments) == 2 and segments[0]["ended"] == "killed" and segments[1]["from_checkpoint"] >= 1, segments
+lost = segments[0]["lost_wall_s"]
+# At most one interval, plus the runner's one-second tick and the kill's own delay.
+assert 0 <= lost <= every + 2, f"lost {lost} s of engine time, the interval is {every} s"
+d = abs(plain["m_rev_g"] - resumed["m_rev_g"])
+combined = (plain["m_rev_ci95_g"] ** 2 + resumed["m_rev_ci95_g"] ** 2) ** 0.5
+assert d <= combined, f"m_rev {resumed['m_rev_g']} resumed against {plain['m_rev_g']}: {d} > {combined}"
+print(f"lost {lost:.1f} s; m_rev {resumed['m_rev_g']:.3f} resumed, {plain['m_rev_g']:.3f} uninterrupted, "
+      f"difference {d:.3f} within {combined:.3f}")
+PY
+  pass "the resumed run lost at most one interval ($every s) and agrees with the uninterrupted one" ||
+  fail "resumed run against the uninterrupted one"
+[[ -z $(find "$resumed_out" -name 'checkpoint.*' -type d) ]] && pass "a finished run keeps no checkpoints" ||
+  fail "checkpoints left in a finished run"
+
+# SIGTERM (what a cluster sends at its time limit): a last checkpoint, exit 130, and the folder
+# stays for the next run. A checkpoint that names another case is refused, never re-used.
+term_out=$work/term
+setsid "$designer" "${args[@]/$out/$term_out}" --seed 3 --checkpoint-every $every > "$work/term.txt" 2>&1 &
+group=$!
+wait_for_checkpoint "$term_out" 1
+kill -TERM $group
+wait $group
+status=$?
+[[ $status -eq 130 ]] && grep -q "checkpoint [0-9]* is kept" "$term_out"/runs/.*.partial-*/STATUS.json &&
+  pass "SIGTERM: exit 130, the engine stopped, the run folder and its last checkpoint kept" ||
+  { fail "SIGTERM (exit $status)"; cat "$work/term.txt"; }
+for state in "$term_out"/runs/.*.partial-*/checkpoint.*/state.in; do
+  sed -i '1s/of case [0-9a-f]*/of case 0123456789abcdef/' "$state"
+done
+"$designer" "${args[@]/$out/$term_out}" --seed 3 --checkpoint-every $every > "$work/foreign.txt" 2>&1
+status=$?
+[[ $status -eq 0 ]] && grep -q "^checkpoint refused, not re-used: .* is not a checkpoint of case" "$work/foreign.txt" &&
+  ! grep -q "^resuming" "$work/foreign.txt" &&
+  pass "checkpoints of another case are refused by name and the run starts over" ||
+  { fail "foreign checkpoint (exit $status)"; cat "$work/foreign.txt"; }
+
 # --- bad input: exit 2, parameter named, nothing written ---------------------------------
 "$designer" simulate --material pe-hd-virgin --rpm 1000 --fidelity quick --out "$work/bad" > "$work/bad.txt" 2>&1
 [[ $? -eq 2 ]] && grep -q -- "--rpm = 1000: must be in 10..300 1/min" "$work/bad.txt" &&
@@ -95,6 +161,10 @@ engines_here() { for p in $(pgrep -f liggghts-designer); do readlink "/proc/$p/c
 [[ $? -eq 2 ]] && grep -q -- "--setting = stiffness_scale=3: stiffness_scale must be a number in 1e-06..1, or paper" \
   "$work/bad4.txt" && [[ ! -e "$work/bad" ]] &&
   pass "a changed preset setting out of range exits 2, named with its range" || { fail "bad --setting"; cat "$work/bad4.txt"; }
+"$designer" simulate --material pe-hd-virgin --checkpoint-every 0.5 --out "$work/bad" > "$work/bad5.txt" 2>&1
+[[ $? -eq 2 ]] && grep -q -- "--checkpoint-every = 0.5: must be 0 (none) or in 1..86400 s" "$work/bad5.txt" &&
+  [[ ! -e "$work/bad" ]] && pass "a checkpoint interval out of range exits 2, named with its range" ||
+  { fail "bad --checkpoint-every"; cat "$work/bad5.txt"; }
 "$designer" simulate --material pe-hd-nothing --out "$work/bad" > "$work/bad2.txt" 2>&1
 [[ $? -eq 2 ]] && grep -q "pe-hd-nothing" "$work/bad2.txt" && [[ ! -e "$work/bad" ]] &&
   pass "an unknown material exits 2 and names it" || { fail "unknown material"; cat "$work/bad2.txt"; }
