@@ -9,7 +9,8 @@ include(GoogleTest)
 add_executable(designer_unit_tests
   unit/ParamsTest.cpp unit/RangeTest.cpp unit/ClosedFormTest.cpp unit/MeshTest.cpp unit/WorkersTest.cpp unit/EngineTest.cpp unit/ContactTest.cpp
   unit/MaterialsTest.cpp unit/OptimizeTest.cpp unit/CalibrationCurveTest.cpp unit/DemCaseTest.cpp
-  unit/SteadyStateTest.cpp unit/ConveyingTest.cpp unit/SweepTest.cpp unit/EstimateTest.cpp unit/OptimizeDesignTest.cpp)
+  unit/SteadyStateTest.cpp unit/ConveyingTest.cpp unit/SweepTest.cpp unit/EstimateTest.cpp unit/OptimizeDesignTest.cpp
+  unit/ConvergeTest.cpp)
 target_link_libraries(designer_unit_tests PRIVATE designer::params designer::geometry designer::mesh
                                                   designer::dem designer::contact designer::core designer::materials
                                                   designer::optimize designer::calibrate designer::metrics designer::conveying designer::study designer::jobs designer::report designer::estimate
@@ -65,6 +66,11 @@ add_test(NAME calibrate COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/calibrate/calibrate_
 add_test(NAME conveying COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/conveying/conveying_test.sh $<TARGET_FILE:designer>
                                 ${PROJECT_SOURCE_DIR})
 set_tests_properties(conveying PROPERTIES PROCESSORS 2 TIMEOUT 1800)
+
+# The stiffness ladder with the real engine at smoke fidelity: three rungs, re-use, bad input.
+add_test(NAME converge COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/converge/converge_test.sh $<TARGET_FILE:designer>
+                               ${PROJECT_SOURCE_DIR})
+set_tests_properties(converge PROPERTIES PROCESSORS 2 TIMEOUT 1800)
 
 # Sweeps with the real engine at smoke fidelity: resume after kill -9, lock, failures, report
 # (checked in headless Chromium).

@@ -1,6 +1,6 @@
 add_executable(designer main.cpp ExportCommand.cpp BenchCommand.cpp ParamsCommand.cpp DoctorCommand.cpp StudyOptions.cpp CaseOptions.cpp SweepOptions.cpp
                         MaterialsCommand.cpp CalibrateCommand.cpp SimulateCommand.cpp SweepCommand.cpp
-                        EstimateCommand.cpp OptimizeCommand.cpp)
+                        EstimateCommand.cpp OptimizeCommand.cpp ConvergeCommand.cpp)
 target_link_libraries(designer PRIVATE designer::core designer::params designer::geometry designer::mesh
                                        designer::report designer::dem designer::materials
                                        designer::calibrate designer::conveying designer::jobs designer::study designer::estimate

@@ -22,6 +22,7 @@ Runner add_status_command(CLI::App& app);
 Runner add_report_command(CLI::App& app);
 Runner add_estimate_command(CLI::App& app);
 Runner add_optimize_command(CLI::App& app);
+Runner add_converge_command(CLI::App& app);
 
 /// The command line designer was started with (for provenance records).
 [[nodiscard]] const std::string& command_line();

@@ -126,6 +126,8 @@ void SweepOptions::add_to(CLI::App& command, const std::string& varies) {
   command.add_option("--backend", backend, "local | slurm (default local)");
   command.add_option("--partition", partition, "SLURM partition (default: the cluster's default)");
   command.add_option("--timeout", timeout_s, "wall-clock limit per evaluation, s (default by fidelity)");
+  command.add_option("--checkpoint-every", checkpoint_every_s,
+                     "wall seconds between an evaluation's checkpoints (default 600; 0: none)");
   command.add_option("--out", out, "results folder (default results/<study name>)");
   command.add_option("--library", library, "material folder (default: $DESIGNER_MATERIALS or materials/)");
 }
@@ -172,6 +174,10 @@ SweepOptions::Prepared SweepOptions::prepare() {
   if (!(timeout_s >= 0 && timeout_s <= kTimeoutMax)) {
     issues.push_back({"--timeout", fmt::format("= {}: must be in 1..{} s (0 or absent: the fidelity's default)",
                                                core::format_number(timeout_s), core::format_number(kTimeoutMax))});
+  }
+  if (!(checkpoint_every_s == 0 || (checkpoint_every_s >= 1 && checkpoint_every_s <= 86400))) {
+    issues.push_back({"--checkpoint-every",
+                      fmt::format("= {}: must be 0 (none) or in 1..86400 s", core::format_number(checkpoint_every_s))});
   }
   const int cores = jobs::available_cores();
   if (backend == "local") {
@@ -246,6 +252,7 @@ SweepOptions::Prepared SweepOptions::prepare() {
   setup.jobs = jobs;
   setup.backend = backend;
   setup.timeout_s = timeout_s;
+  setup.checkpoint_every_s = checkpoint_every_s;
   setup.out = out.empty() ? fs::path("results") / study.name : fs::path(out);
   setup.designer = self_executable();
   setup.command_line = command_line();

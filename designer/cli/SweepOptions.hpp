@@ -30,6 +30,7 @@ struct SweepOptions {
   int ranks = 1;
   int jobs = 0;  // 0: as many as the cores allow
   double timeout_s = 0;
+  double checkpoint_every_s = 600;  // passed to each evaluation's designer simulate
 
   /// `varies` completes the help of the range flags ("sweep", "vary between the bounds of").
   void add_to(CLI::App& command, const std::string& varies);

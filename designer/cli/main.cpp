@@ -43,6 +43,7 @@ int main(int argc, char** argv) {
   add(designer::cli::add_report_command);
   add(designer::cli::add_estimate_command);
   add(designer::cli::add_optimize_command);
+  add(designer::cli::add_converge_command);
 
   try {
     app.parse(argc, argv);

@@ -91,12 +91,13 @@ int prefill_seed(int seed, int round) {
 // Time step: the fraction of the contact time of the stiffest spring at the scaled
 // stiffness, rounded down so that a whole number of steps makes one sample.
 struct Stepping {
-  double dt = 0;
-  int chunk_steps = 0;  ///< steps per sample
+  double dt = 0;             ///< s, on the time axis
+  int chunk_steps = 0;       ///< steps per sample on the time axis
+  double fill_dt = 0;        ///< s, of the pre-fill and the spin-up
+  int fill_chunk_steps = 0;  ///< steps of one sample's time at fill_dt (even: two settling rounds)
 };
 
-// The spin-up in whole samples' steps (so that the samples after it stay on the boundaries
-// fix print writes on): its turns at its speed, rounded up to a whole sample of steps.
+// The spin-up's turns: whole samples' time at its speed.
 int spinup_samples(const Settings& s) {
   if (s.spinup_revolutions <= 0) return 0;
   return static_cast<int>(std::ceil(s.spinup_revolutions * s.samples_per_revolution / s.spinup_speed_factor - 1e-9));
@@ -105,22 +106,42 @@ double spinup_turns(const Settings& s) {
   return spinup_samples(s) * s.spinup_speed_factor / s.samples_per_revolution;
 }
 
-// Steps of settling per pre-fill round (half a sample) and of the spin-up (whole samples').
+// Steps of settling per pre-fill round (half a sample at the fill's step).
 int settle_steps(const Stepping& st) {
-  return st.chunk_steps / 2;
+  return st.fill_chunk_steps / 2;
 }
+// Steps of the spin-up: its samples at the fill's step, and as many more as make the time axis
+// start on a multiple of the time axis' sample (fix print writes on those); none more when
+// both steps are the same.
 int spinup_steps(const Settings& s, const Stepping& st) {
-  return spinup_samples(s) * st.chunk_steps;
+  const long before = static_cast<long>(kPrefillRounds) * settle_steps(st) + spinup_samples(s) * st.fill_chunk_steps;
+  const long padded = (before + st.chunk_steps - 1) / st.chunk_steps * st.chunk_steps;
+  return static_cast<int>(padded - static_cast<long>(kPrefillRounds) * settle_steps(st));
+}
+
+// The step at which the time axis starts: after the pre-fill rounds and the spin-up.
+long time_axis_start(const Settings& s, const Stepping& st) {
+  return static_cast<long>(kPrefillRounds) * settle_steps(st) + spinup_steps(s, st);
+}
+
+// Steps of one sample at `dt_max` at most: even, so that the pre-fill rounds of half a sample
+// each end on a sample boundary.
+int sample_steps(double sample_time, double dt_max) {
+  return 2 * static_cast<int>(std::ceil(sample_time / dt_max / 2));
 }
 
 Stepping stepping(const Request& r) {
   const auto& s = r.settings;
-  const double dt_max = s.dt_fraction * materials::contact_time(r.material, r.shape, 1.0 / s.stiffness_scale);
+  const double mass_scale = 1.0 / s.stiffness_scale;
   const double sample_time = revolution_period(r.rpm) / s.samples_per_revolution;
   Stepping out;
-  // Even, so that the pre-fill rounds of half a sample each end on a sample boundary
-  // (fix print writes on multiples of its period).
-  out.chunk_steps = 2 * static_cast<int>(std::ceil(sample_time / dt_max / 2));
+  // The pre-fill places particles into each other and into the flights, far past the knee:
+  // it always runs at the step of the law's stiffest spring.
+  out.fill_chunk_steps =
+      sample_steps(sample_time, s.dt_fraction * materials::contact_time(r.material, r.shape, mass_scale));
+  out.fill_dt = sample_time / out.fill_chunk_steps;
+  out.chunk_steps = sample_steps(
+      sample_time, s.dt_fraction * materials::contact_time(r.material, r.shape, mass_scale, s.below_knee_step == 1));
   out.dt = sample_time / out.chunk_steps;
   return out;
 }
@@ -382,6 +403,7 @@ json settings_json(const Settings& s) {
           {"points_per_circle", s.points_per_circle},
           {"stiffness_scale", s.stiffness_scale},
           {"dt_fraction", s.dt_fraction},
+          {"below_knee_step", s.below_knee_step},
           {"samples_per_revolution", s.samples_per_revolution},
           {"min_revolutions", s.min_revolutions},
           {"max_revolutions", s.max_revolutions},
@@ -704,6 +726,10 @@ const std::vector<SettingField>& setting_fields() {
        nullptr},
       {"dt_fraction", "time step as a fraction of the contact time; paper: 0.05", 0.005, 0.3, 1, &Settings::dt_fraction,
        nullptr},
+      {"below_knee_step",
+       "1: the contact time of the springs below the knee (k11, k22), and a contact past the knee stops the run; "
+       "paper: 0",
+       0, 1, 1, nullptr, &Settings::below_knee_step},
       {"spinup_revolutions", "turns at the spin-up speed before the time axis; paper: 0", 0, 10, 1,
        &Settings::spinup_revolutions, nullptr},
       // The longest run is in the case (its sample count), unlike the rest of the stop rule.
@@ -869,6 +895,11 @@ dem::CaseWriter conveying_case(const Request& r, const fs::path& geometry_dir) {
   w.text("atom_style", sq ? "superquadric" : "granular", "particle shape");
   w.text("integrator", sq ? "nve/superquadric integration_scheme 1" : "nve/sphere", "time integration");
   w.text("surface", sq ? "surface superquadric" : "", "contact detection option of pair and walls");
+  // The guard holds on the time axis: the pre-fill places particles into walls and flights.
+  w.text("knee_guard",
+         r.settings.below_knee_step == 1 ? fmt::format("kneeGuardFrom {}", time_axis_start(r.settings, st)) : "",
+         "contact law option: a contact past the knee on the time axis stops the run (the step resolves only k11 "
+         "and k22)");
   w.number("xlo", box.lo[0] - margin, "m, box: the meshes' extent and two particle radii");
   w.number("xhi", box.hi[0] + margin, "m");
   w.number("ylo", box.lo[1] - margin, "m");
@@ -877,6 +908,7 @@ dem::CaseWriter conveying_case(const Request& r, const fs::path& geometry_dir) {
   w.number("zlo", box.lo[2] - margin, "m");
   w.number("zhi", box.hi[2] + margin, "m, beyond the outlet: particles are removed when they cross it");
   w.number("skin", r_max, "m, neighbour skin (the largest bounding radius: fewer list rebuilds)");
+  w.number("dt_fill", st.fill_dt, "s, time step of the pre-fill and the spin-up (the law's stiffest spring)");
   w.number("dt", st.dt,
            fmt::format("s, at most {} x the contact time at stiffness x{}", format_number(r.settings.dt_fraction),
                        format_number(r.settings.stiffness_scale)));
@@ -928,7 +960,11 @@ dem::CaseWriter conveying_case(const Request& r, const fs::path& geometry_dir) {
   w.number("spinup_factor", r.settings.spinup_speed_factor, "spin-up: times the screw speed");
   w.number("spinup_turns", spinup_turns(r.settings), "spin-up: turns of the screw");
   w.number("spinup_period", period / r.settings.spinup_speed_factor, "s, spin-up: one revolution");
-  w.number("spinup_steps", spinup_steps(r.settings, st), "spin-up: steps (whole samples')");
+  w.number("spinup_steps", spinup_steps(r.settings, st), "spin-up: steps (to a whole number of samples)");
+  w.number("continued", 0, "1: the run starts from continue_restart, another run's state after its spin-up");
+  w.text("continue_restart", "none", "that state's restart file");
+  w.number("relax_turns", 0, "turns at the case's own contact law before the time axis of a continued run");
+  w.number("relax_steps", 0, "their steps");
   const FluxZone flux = flux_zone(spec, r_max);
   w.number("flux_zlo", flux.zlo, "m, section flux: from the hopper opening's downstream edge (whole leads)");
   w.number("flux_zhi", flux.zhi, "m, section flux: to just before the outlet");
@@ -1055,7 +1091,7 @@ Result simulate(const Request& q, const Context& c) {
     if (outer) outer(elapsed, line);
   };
   const Stepping steps = stepping(q);
-  const long fill_steps = kPrefillRounds * settle_steps(steps) + spinup_steps(q.settings, steps);
+  const long fill_steps = time_axis_start(q.settings, steps);
   bool stop_requested = false;
   double last_report = -1e9;
   run.on_resume = rewind_to_checkpoint;

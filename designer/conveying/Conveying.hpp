@@ -31,6 +31,10 @@ struct Settings {
   int points_per_circle = 0;   ///< mesh refinement on curved faces; 0: the design's
   double stiffness_scale = 1;  ///< factor on k11 and F12 (dt grows with 1/sqrt of it)
   double dt_fraction = 0.05;   ///< time step as a fraction of the contact time
+  /// 1: the contact time is that of the stiffest spring below the knee (k11, k22), and a
+  /// contact that passes the knee stops the run (the engine's kneeGuard); 0: the law's
+  /// stiffest spring (k21). At stiff rungs the knee force is far above the feed zone's forces.
+  int below_knee_step = 0;
   int samples_per_revolution = 4;
   double min_revolutions = 4;   ///< never stop before
   double max_revolutions = 32;  ///< stop here at the latest (the paper: 32 = 19.2 s at 100 rpm)

@@ -120,7 +120,8 @@ void write_heartbeat(const fs::path& work_dir, const Heartbeat& h) {
                   {"engine_group", h.engine_group},
                   {"wall_s", h.wall_s},
                   {"checkpoint", h.checkpoint},
-                  {"checkpoint_wall_s", h.checkpoint_wall_s}};
+                  {"checkpoint_wall_s", h.checkpoint_wall_s},
+                  {"released", h.released}};
   core::write_file_atomic(work_dir / kHeartbeat, j.dump() + "\n");
 }
 
@@ -134,6 +135,7 @@ std::optional<Heartbeat> read_heartbeat(const fs::path& work_dir) {
   h.wall_s = j.value("wall_s", 0.0);
   h.checkpoint = j.value("checkpoint", 0);
   h.checkpoint_wall_s = j.value("checkpoint_wall_s", 0.0);
+  h.released = j.value("released", false);
   std::error_code ec;
   const auto written = fs::last_write_time(work_dir / kHeartbeat, ec);
   if (!ec) h.age_s = std::chrono::duration<double>(fs::file_time_type::clock::now() - written).count();
@@ -149,7 +151,9 @@ void stop_leftover_engine(const Heartbeat& h) {
 }
 
 bool owner_gone(const fs::path& work_dir) {
-  if (const auto h = read_heartbeat(work_dir)) return process_gone(h->pid, h->host) || h->age_s > kStaleAfterS;
+  if (const auto h = read_heartbeat(work_dir)) {
+    return h->released || process_gone(h->pid, h->host) || h->age_s > kStaleAfterS;
+  }
   // No heartbeat yet (the case was being written): the folder's name says who.
   const auto owner = owner_from_name(work_dir);
   if (!owner) return true;

@@ -50,6 +50,7 @@ struct Heartbeat {
   int checkpoint = 0;            ///< the newest checkpoint it had seen written (0: none)
   double checkpoint_wall_s = 0;  ///< its segment's wall time when that one appeared
   double age_s = 0;              ///< seconds since it was written (from the file's time)
+  bool released = false;         ///< the owner stopped and left the folder for the next run
 };
 
 void write_heartbeat(const std::filesystem::path& work_dir, const Heartbeat& heartbeat);

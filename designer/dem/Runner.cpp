@@ -433,10 +433,23 @@ RunResult run_case(const CaseWriter& writer, const fs::path& folder, const RunOp
   const std::string case_name = folder.filename().string();
   const bool checkpointing = options.checkpoint_every_s > 0;
   if (checkpointing) {
-    if (const auto busy = busy_folder(folder)) {
-      throw std::runtime_error(
-          fmt::format("another designer runs this case in {} (its heartbeat is fresh); run again when it has stopped",
-                      busy->string()));
+    // A folder whose owner died on another node (a requeued cluster job) goes stale within
+    // kStaleAfterS; one that stays fresh longer is a live run of the same case.
+    const auto give_up = Clock::now() + std::chrono::duration<double>(kStaleAfterS + 60);
+    bool said = false;
+    while (const auto busy = busy_folder(folder)) {
+      if (Clock::now() > give_up) {
+        throw std::runtime_error(fmt::format(
+            "another designer runs this case in {} (its heartbeat stays fresh); run again when it has stopped",
+            busy->string()));
+      }
+      if (!said && options.say) {
+        options.say(fmt::format("waiting: {} has a fresh heartbeat (a folder counts as abandoned after {:.0f} s)",
+                                busy->string(), kStaleAfterS));
+      }
+      said = true;
+      if (core::interrupted()) throw core::Interrupted{};
+      std::this_thread::sleep_for(std::chrono::seconds(2));
     }
   }
   std::vector<Segment> segments;
@@ -491,8 +504,12 @@ RunResult run_case(const CaseWriter& writer, const fs::path& folder, const RunOp
   result.segments = segments;
   write_status(staging, result, command);
 
-  // An interrupted run with a checkpoint stays where the next run of the case finds it.
+  // An interrupted run with a checkpoint stays where the next run of the case finds it, from
+  // this or any other node, at once.
   if (result.status == RunStatus::interrupted && !list_checkpoints(staging).empty()) {
+    auto heartbeat = read_heartbeat(staging).value_or(Heartbeat{});
+    heartbeat.released = true;
+    write_heartbeat(staging, heartbeat);
     result.folder = staging;
     return result;
   }

@@ -25,6 +25,10 @@
 namespace designer::jobs {
 namespace {
 
+/// Seconds before a job's time limit at which SLURM asks it to checkpoint and requeue: a
+/// sample and a restart file fit, with room.
+constexpr int kRequeueLeadS = 300;
+
 namespace fs = std::filesystem;
 using Clock = std::chrono::steady_clock;
 
@@ -101,13 +105,22 @@ class SlurmBackend final : public Backend {
     script += fmt::format("#SBATCH --time={}\n", static_cast<long>(minutes));
     if (!options_.partition.empty()) script += fmt::format("#SBATCH --partition={}\n", options_.partition);
     for (const auto& option : options_.extra) script += fmt::format("#SBATCH {}\n", option);
+    // Near its time limit SLURM signals this shell (USR1, kRequeueLeadS ahead): the command
+    // writes a last checkpoint and stops, and the job goes back into the queue, where its
+    // next start goes on from that checkpoint. The log is appended to across starts.
+    script += "#SBATCH --requeue\n#SBATCH --open-mode=append\n";
+    script += fmt::format("#SBATCH --signal=B:USR1@{}\n", kRequeueLeadS);
     script += fmt::format("cd {}\n", core::shell_quote(fs::current_path().string()));
     std::string command;
     for (const auto& word : job.argv) {
       if (!command.empty()) command += ' ';
       command += core::shell_quote(word);
     }
-    script += command + "\n";
+    script +=
+        "requeue() { kill -TERM \"$child\" 2>/dev/null; wait \"$child\"; scontrol requeue \"$SLURM_JOB_ID\"; exit 0; "
+        "}\n"
+        "trap requeue USR1\n";
+    script += command + " &\nchild=$!\nwait \"$child\"\n";
     const std::string exit_file = file(job.id, "exit").string();
     script += fmt::format("code=$?\necho $code > {0}.partial && mv {0}.partial {0}\nexit $code\n",
                           core::shell_quote(exit_file));

@@ -183,8 +183,9 @@ double mean_particle_mass(const Material& m, Shape shape) {
   return 1.0 / count;
 }
 
-double contact_time(const Material& m, Shape shape, double mass_scale) {
-  const double k = std::max(m.particle.k_max(), m.wall.k_max());
+double contact_time(const Material& m, Shape shape, double mass_scale, bool below_knee) {
+  const double k = below_knee ? std::max(m.particle.k_below_knee(), m.wall.k_below_knee())
+                              : std::max(m.particle.k_max(), m.wall.k_max());
   const double reduced_mass = 0.5 * smallest_particle_mass(m, shape) * mass_scale;
   return std::numbers::pi * std::sqrt(reduced_mass / k);
 }

@@ -3,6 +3,7 @@
 // SI units inside; the files use the units in their key names. Every value read from a file
 // carries its provenance (published / derived / choice / calibrated), which loading checks.
 
+#include <algorithm>
 #include <array>
 #include <filesystem>
 #include <map>
@@ -50,6 +51,8 @@ struct ContactLaw {
   [[nodiscard]] double k22() const { return k11 / (restitution * restitution); }
   /// The stiffest spring of the law, which sets the time step.
   [[nodiscard]] double k_max() const;
+  /// The stiffest spring a contact that never passes the knee uses (k11 loading, k22 unloading).
+  [[nodiscard]] double k_below_knee() const { return std::max(k11, k22()); }
 };
 
 /// A travel–force point of the bulk compression curve.
@@ -101,7 +104,9 @@ struct Material {
 /// kg, mean particle mass over the size distribution (mass fractions → number fractions).
 [[nodiscard]] double mean_particle_mass(const Material& material, Shape shape);
 /// s, the contact time π·sqrt(m*/k) of two particles of mass m (m* = m/2) on the stiffest
-/// spring of either law (wall contacts use m* = m).
-[[nodiscard]] double contact_time(const Material& material, Shape shape, double mass_scale = 1.0);
+/// spring of either law (wall contacts use m* = m); with `below_knee`, on the stiffest spring
+/// below the knee (for runs in which no contact passes it).
+[[nodiscard]] double contact_time(const Material& material, Shape shape, double mass_scale = 1.0,
+                                  bool below_knee = false);
 
 }  // namespace designer::materials

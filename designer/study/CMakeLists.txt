@@ -1,5 +1,5 @@
 designer_module(study
-  SOURCES Sweep.cpp Results.cpp StudyLock.cpp SweepReport.cpp ReportPage.cpp Optimize.cpp OptimizeReport.cpp
+  SOURCES Sweep.cpp Results.cpp StudyLock.cpp SweepReport.cpp ReportPage.cpp Optimize.cpp OptimizeReport.cpp Converge.cpp
           AnalyticFit.cpp
   PUBLIC_DEPS designer::core designer::params designer::materials designer::conveying designer::jobs
               designer::optimize designer::estimate

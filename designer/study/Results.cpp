@@ -70,6 +70,7 @@ Outcome read_outcome(const Plan& p, const Evaluation& e) {
       o.particles = json_number(m, "particles_in_domain");
       o.total_wall_s = json_number(m, "total_wall_s");
       o.engine_wall_s = json_number(m, "engine_wall_s");
+      o.particle_steps = json_number(m, "particle_steps");
       o.ci_target_met = m.value("ci_target_met", false);
       if (!o.has_value()) o.m_rev_g = o.m_rev_ci_g = o.mass_flow_kg_h = o.eta = NAN;
       return o;

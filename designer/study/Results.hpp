@@ -22,6 +22,7 @@ struct Outcome {
   double mass_flow_kg_h = NAN, eta = NAN;
   double revolutions = NAN, particles = NAN;
   double total_wall_s = NAN, engine_wall_s = NAN;
+  double particle_steps = NAN;  ///< particles x steps over the run (the engine's work)
   bool ci_target_met = false;
 
   /// A result that stands (re-used on resume): the run finished and was analysed.

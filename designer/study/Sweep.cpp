@@ -56,6 +56,7 @@ json plan_json(const Plan& p) {
           {"jobs", p.jobs},
           {"backend", p.backend},
           {"timeout_s", p.timeout_s},
+          {"checkpoint_every_s", p.checkpoint_every_s},
           {"command", p.command},
           {"library", p.library},
           {"designer", p.designer},
@@ -154,6 +155,7 @@ Plan plan_header(const SweepSetup& s) {
   p.ranks = s.ranks;
   p.jobs = s.jobs;
   p.timeout_s = s.timeout_s > 0 ? s.timeout_s : conveying::default_timeout_s(changed_preset(s.fidelity, s.settings));
+  p.checkpoint_every_s = s.checkpoint_every_s;
   p.command = s.command_line;
   p.library = fs::absolute(s.library).string();
   p.designer = s.designer.string();
@@ -263,6 +265,7 @@ Plan load_plan(const fs::path& out, const fs::path& plan_file) {
   p.ranks = j.at("ranks");
   p.jobs = j.at("jobs");
   p.timeout_s = j.value("timeout_s", 0.0);
+  p.checkpoint_every_s = j.value("checkpoint_every_s", 600.0);
   p.command = j.value("command", "");
   p.library = j.value("library", "");
   p.designer = j.value("designer", "");
@@ -295,17 +298,30 @@ jobs::Job evaluation_job(const Plan& p, const Evaluation& e) {
   job.log = out / "logs" / (job.id + ".log");
   job.cores = p.ranks;
   job.time_limit_s = p.timeout_s + 600;  // the scheduler's limit stays above designer's own
-  job.argv = {p.designer,   "simulate",
-              "--study",    (out / e.point_file).string(),
-              "--material", e.material,
-              "--library",  p.library,
-              "--shape",    p.shape,
-              "--fidelity", p.fidelity,
-              "--rpm",      core::format_number(p.rpm),
-              "--seed",     std::to_string(p.seed),
-              "--ranks",    std::to_string(p.ranks),
-              "--timeout",  core::format_number(p.timeout_s),
-              "--out",      out.string()};
+  job.argv = {p.designer,
+              "simulate",
+              "--study",
+              (out / e.point_file).string(),
+              "--material",
+              e.material,
+              "--library",
+              p.library,
+              "--shape",
+              p.shape,
+              "--fidelity",
+              p.fidelity,
+              "--rpm",
+              core::format_number(p.rpm),
+              "--seed",
+              std::to_string(p.seed),
+              "--ranks",
+              std::to_string(p.ranks),
+              "--timeout",
+              core::format_number(p.timeout_s),
+              "--checkpoint-every",
+              core::format_number(p.checkpoint_every_s),
+              "--out",
+              out.string()};
   for (const auto& assignment : p.settings) {
     job.argv.push_back("--setting");
     job.argv.push_back(assignment);

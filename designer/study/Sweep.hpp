@@ -34,13 +34,14 @@ struct SweepSetup {
   std::vector<std::string> settings;
   double rpm = 100;
   int seed = 1;
-  int ranks = 1;                   ///< MPI ranks per evaluation
-  int jobs = 1;                    ///< evaluations at once
-  std::string backend = "local";   ///< local | slurm
-  double timeout_s = 0;            ///< per evaluation; 0: the fidelity's default
-  std::filesystem::path out;       ///< results/<study>
-  std::filesystem::path library;   ///< the material folder the jobs read
-  std::filesystem::path designer;  ///< the executable the jobs run (absolute)
+  int ranks = 1;                    ///< MPI ranks per evaluation
+  int jobs = 1;                     ///< evaluations at once
+  std::string backend = "local";    ///< local | slurm
+  double timeout_s = 0;             ///< per evaluation; 0: the fidelity's default
+  double checkpoint_every_s = 600;  ///< wall seconds between an evaluation's checkpoints; 0: none
+  std::filesystem::path out;        ///< results/<study>
+  std::filesystem::path library;    ///< the material folder the jobs read
+  std::filesystem::path designer;   ///< the executable the jobs run (absolute)
   std::string command_line;
 };
 
@@ -64,6 +65,7 @@ struct Plan {
   double rpm = 100;
   int seed = 1, ranks = 1, jobs = 1;
   double timeout_s = 0;
+  double checkpoint_every_s = 600;
   std::string command;
   std::string library, designer;
   std::vector<Evaluation> evaluations;

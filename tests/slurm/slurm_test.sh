@@ -3,7 +3,8 @@
 # munge from Debian's packages, started and stopped here, loopback only): each evaluation
 # is a batch job running `designer simulate`; the sweep is killed (kill -9) while its jobs
 # run, the jobs go on, and the sweep run again adopts them (no second submission) and
-# collects their results into the same tree.
+# collects their results into the same tree; a job signalled before its time limit requeues
+# and goes on from its checkpoint.
 # Usage: slurm_test.sh <designer> <source dir>
 set -uo pipefail
 designer=$1
@@ -78,4 +79,26 @@ grep -q ',failed,.*SLURM job [0-9]* ended without an exit record' "$work/cancell
   { fail "cancelled job (exit $status)"; cat "$work/cancel.txt"; cat "$work/cancelled/evaluations.csv"
     # For the flake of 2026-12-18 (the cancelled evaluation later listed as ok): what ran.
     ls -la "$work"/cancelled/slurm/; tail -n 5 "$work"/cancelled/slurm/*.jobid "$work"/cancelled/logs/*.log; }
+
+# A job near its time limit: SLURM signals the batch shell (USR1, as --signal=B:USR1@300 does);
+# designer simulate writes a last checkpoint and stops, the job goes back into the queue, and
+# its next start goes on from the checkpoint. The sweep collects the result as usual.
+requeue_out=$work/requeued
+"$designer" "${args[@]}" --seed 3 --materials pe-hd-virgin --checkpoint-every 3 --out "$requeue_out" \
+  > "$work/requeue.txt" 2>&1 &
+pid=$!
+for _ in $(seq 300); do
+  compgen -G "$requeue_out/runs/.*.partial-*/checkpoint.1" > /dev/null && break
+  sleep 0.5
+done
+job=$(cat "$requeue_out"/slurm/*.jobid 2>/dev/null | head -1)
+scancel --batch --signal=USR1 "$job"
+wait "$pid"
+status=$?
+log=$(ls "$requeue_out"/logs/*.log 2>/dev/null | head -1)
+[[ $status -eq 0 || $status -eq 3 ]] && grep -q "^resuming from checkpoint [0-9]" "${log:-/dev/null}" &&
+  grep -Eq ',(ok|not_steady|jammed),' "$requeue_out/evaluations.csv" &&
+  [[ $(cat "$requeue_out"/slurm/*.jobid) == "$job" ]] &&
+  pass "a job signalled before its time limit checkpoints, requeues as job $job and goes on from the checkpoint" ||
+  { fail "requeue (exit $status)"; cat "$work/requeue.txt"; tail -n 20 "${log:-/dev/null}"; }
 finish

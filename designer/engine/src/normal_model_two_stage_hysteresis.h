@@ -19,7 +19,11 @@
      twoStageF12   F12, N           coefficientRestitution  e
    With "explicitUnloading on" (for experiments) k21 and k22 are given instead of e:
      twoStageK21   k21, N/m (>= k12)   twoStageK22   k22, N/m (>= k11)
+   With "kneeGuardFrom N" a contact whose overlap passes the knee (d > d12) from time step N on
+   stops the run with an ERROR: for runs whose time step resolves only the springs below the
+   knee (k11, k22); the steps before N (placing and settling particles) are not guarded.
    Usage: pair_style gran model two_stage/hysteresis tangential history [explicitUnloading on]
+          [kneeGuardFrom N]
 ------------------------------------------------------------------------- */
 
 #ifdef NORMAL_MODEL
@@ -35,6 +39,8 @@ NORMAL_MODEL(TWO_STAGE_HYSTERESIS,two_stage/hysteresis,20)
 #include "error.h"
 #include "force.h"
 #include "neighbor.h"
+#include "update.h"
+#include "comm.h"
 #include <cmath>
 
 namespace MODEL_PARAMS
@@ -72,7 +78,8 @@ namespace ContactModels
   public:
     NormalModel(LAMMPS * lmp, IContactHistorySetup * hsetup, class ContactModelBase *) :
       NormalModelBase(lmp, hsetup, NULL),
-      k11(NULL), ratio(NULL), f12(NULL), coeffRest(NULL), k21(NULL), k22(NULL), explicit_unloading(false)
+      k11(NULL), ratio(NULL), f12(NULL), coeffRest(NULL), k21(NULL), k22(NULL), explicit_unloading(false),
+      knee_guard_from(-1.)
     {
       // "0": a sign flag, not an initial value; the history starts at 0.
       history_offset = hsetup->add_history_value("deltaMax", "0");
@@ -81,6 +88,7 @@ namespace ContactModels
     inline void registerSettings(Settings & settings)
     {
       settings.registerOnOff("explicitUnloading", explicit_unloading, false);
+      settings.registerDoubleSetting("kneeGuardFrom", knee_guard_from, -1.);
     }
     inline void postSettings(IContactHistorySetup *, ContactModelBase *) {}
 
@@ -154,30 +162,55 @@ namespace ContactModels
       double * const history = &sidata.contact_history[history_offset];
       // The history advances only in real force passes (not in neighbour or energy passes).
       if (sidata.computeflag && sidata.shearupdate && deltan > history[0]) history[0] = deltan;
-      const double deltaMax = deltan > history[0] ? deltan : history[0];
 
       const double d12 = f_12 / k_11;
+      const bool knee_guard = knee_guard_from >= 0. && update->ntimestep >= knee_guard_from;
+      // Under the guard no contact of this run has passed the knee, so a largest overlap
+      // beyond it is inherited from a softer law or from the unguarded pre-fill: the contact
+      // starts again on the loading envelope at its current overlap.
+      if (knee_guard && history[0] > d12 && deltan <= d12 && sidata.computeflag && sidata.shearupdate)
+        history[0] = deltan;
+      const double deltaMax = deltan > history[0] ? deltan : history[0];
+      if (knee_guard && deltaMax > d12 && sidata.computeflag && sidata.shearupdate) {
+        char message[256];
+        snprintf(message, sizeof message,
+                 "model two_stage/hysteresis kneeGuard: a contact (types %d-%d) passed the knee: overlap %g m > "
+                 "F12/k11 = %g m, force above F12 = %g N, and the time step resolves only k11 and k22",
+                 itype, jtype, deltaMax, d12, f_12);
+        // The log is flushed first: error->one aborts MPI, which loses buffered output.
+        if (logfile) {
+          fprintf(logfile, "ERROR on proc %d: %s\n", comm->me, message);
+          fflush(logfile);
+        }
+        error->one(FLERR, message);
+      }
       const double envelope_at_max = deltaMax <= d12 ? k_11 * deltaMax : f_12 + k_12 * (deltaMax - d12);
-      double fn;
+      double fn, slope;  // slope: the stiffness of the branch the contact is on
       if (deltan >= deltaMax) {
         fn = envelope_at_max;
+        slope = deltaMax <= d12 ? k_11 : k_12;
       } else if (envelope_at_max <= f_12) {
         fn = envelope_at_max - k_22 * (deltaMax - deltan);
+        slope = k_22;
       } else {
         const double upper = envelope_at_max - k_21 * (deltaMax - deltan);
         if (upper >= f_12) {
           fn = upper;
+          slope = k_21;
         } else {
           const double delta_a = deltaMax - (envelope_at_max - f_12) / k_21;
           fn = f_12 - k_22 * (delta_a - deltan);
+          slope = k_22;
         }
       }
       if (fn < 0.) fn = 0.;  // never attractive
 
-      // Tangential and rolling models read kn, kt, gamman, gammat: the current unloading
-      // stiffness and no damping (the hysteresis is the dissipation).
+      // Tangential and rolling models read kn, kt, gamman, gammat, with no damping (the
+      // hysteresis is the dissipation). kn is the loading branch's stiffness and k21 on
+      // unloading; under the knee guard, whose step resolves only k11 and k22, it is the
+      // stiffness of the branch the contact is on.
       sidata.Fn = fn;
-      sidata.kn = deltan >= deltaMax ? (deltaMax <= d12 ? k_11 : k_12) : k_21;
+      sidata.kn = knee_guard_from >= 0. ? slope : (deltan >= deltaMax ? (deltaMax <= d12 ? k_11 : k_12) : k_21);
       sidata.kt = sidata.kn;
       sidata.gamman = 0.;
       sidata.gammat = 0.;
@@ -235,6 +268,7 @@ namespace ContactModels
     double ** k21;
     double ** k22;
     bool explicit_unloading;
+    double knee_guard_from;  // time step from which the guard holds; < 0: never
     int history_offset;
   };
 }

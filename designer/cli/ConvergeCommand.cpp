@@ -1,0 +1,127 @@
+// designer converge: the stiffness ladder of one design, both materials at each rung from
+// fast's softened contacts up to the calibrated law, and whether R has converged
+// (docs/conveying.md, "The stiffness ladder").
+
+#include <fmt/format.h>
+
+#include <memory>
+
+#include "Commands.hpp"
+#include "SweepOptions.hpp"
+#include "designer/core/Error.hpp"
+#include "designer/core/Interrupt.hpp"
+#include "designer/core/Text.hpp"
+#include "designer/params/Study.hpp"
+#include "designer/study/Converge.hpp"
+#include "designer/study/StudyLock.hpp"
+
+namespace designer::cli {
+namespace {
+
+std::vector<double> parse_ladder(const std::string& text, std::vector<core::Issue>& issues) {
+  std::vector<double> scales;
+  size_t start = 0;
+  while (start <= text.size()) {
+    const size_t comma = text.find(',', start);
+    const std::string word = text.substr(start, comma == std::string::npos ? std::string::npos : comma - start);
+    const auto value = core::parse_number(word);
+    if (!value) {
+      issues.push_back({"--ladder", fmt::format("= {}: '{}' is not a number (stiffness_scale values, e.g. "
+                                                "2.5e-4,1e-3,4e-3)",
+                                                text, word)});
+      return {};
+    }
+    scales.push_back(*value);
+    if (comma == std::string::npos) break;
+    start = comma + 1;
+  }
+  return scales;
+}
+
+}  // namespace
+
+Runner add_converge_command(CLI::App& app) {
+  auto* command = app.add_subcommand(
+      "converge", "the stiffness ladder: m_rev and R of one design at rising contact stiffness, and a verdict");
+  auto args = std::make_shared<SweepOptions>();
+  auto ladder_text = std::make_shared<std::string>();
+  args->add_to(*command, "set (one value each; converge runs one design)");
+  command->add_option("--ladder", *ladder_text,
+                      "stiffness_scale values, rising, in (0, 1] (default 2.5e-4,1e-3,4e-3,1.6e-2,6.4e-2,0.25,1)");
+
+  return [args, ladder_text] {
+    std::vector<core::Issue> issues;
+    std::vector<double> scales = study::default_ladder();
+    if (!ladder_text->empty()) scales = parse_ladder(*ladder_text, issues);
+    if (!ladder_text->empty() && issues.empty()) {
+      const auto problems = study::validate_ladder(scales);
+      issues.insert(issues.end(), problems.begin(), problems.end());
+    }
+    for (const auto& assignment : args->settings) {
+      if (assignment.starts_with("stiffness_scale=")) {
+        issues.push_back(
+            {"--setting", fmt::format("= {}: the ladder sets stiffness_scale (use --ladder)", assignment)});
+      }
+    }
+    SweepOptions::Prepared prepared;
+    try {
+      prepared = args->prepare();
+    } catch (const core::InputError& error) {
+      issues.insert(issues.end(), error.issues().begin(), error.issues().end());
+      throw core::InputError(std::move(issues));
+    }
+    auto& setup = prepared.setup;
+    auto& backend = prepared.backend;
+    // One design: every axis of one value is that design's parameter.
+    for (const auto& axis : setup.study.sweep) {
+      if (axis.values.size() != 1) {
+        issues.push_back(
+            {setup.study.origin.count("sweep." + axis.key) ? setup.study.origin.at("sweep." + axis.key)
+                                                           : "sweep." + axis.key,
+             fmt::format("{} has {} values: converge runs one design (give one value)", axis.key, axis.values.size())});
+      } else {
+        params::set_parameter(setup.study, axis.key, core::format_number(axis.values.front()), axis.key, issues);
+      }
+    }
+    if (!issues.empty()) throw core::InputError(std::move(issues));
+    setup.study.sweep.clear();
+
+    const study::StudyLock lock(setup.out);
+    std::string rungs;
+    for (double s : scales) rungs += (rungs.empty() ? "" : ", ") + core::format_number(s);
+    fmt::print("designer converge: study '{}', {} material{}, {} fidelity, {} particles, {} rpm -> {}/\n",
+               setup.study.name, setup.materials.size(), setup.materials.size() == 1 ? "" : "s",
+               study::fidelity_label(args->case_options.fidelity, setup.settings), args->case_options.shape,
+               core::format_number(setup.rpm), setup.out.string());
+    fmt::print("  stiffness_scale = {} (1 = the calibrated contact law)\n", rungs);
+    std::fflush(stdout);
+    core::install_interrupt_handler();
+    study::Ladder ladder;
+    try {
+      ladder = study::run_ladder(setup, scales, *backend, say_line);
+    } catch (const core::Interrupted&) {
+      fmt::print(stderr, "\ndesigner: interrupted; finished rungs are kept. Run the same command again to go on.\n");
+      return 130;
+    }
+    fmt::print("\n{:>16}  {:>19}  {:>19}  {:>15}  {:>10}\n", "stiffness_scale", "m_rev virgin g/rev",
+               "m_rev regrind g/rev", "R", "engine s");
+    for (const auto& rung : ladder.rungs) {
+      std::string m[2];
+      for (const auto& row : rung.rows) {
+        const int i = row.evaluation.form == "virgin" ? 0 : 1;
+        m[i] = row.outcome.has_value() ? fmt::format("{:.3f} ± {:.3f}", row.outcome.m_rev_g, row.outcome.m_rev_ci_g)
+                                       : row.outcome.status;
+      }
+      fmt::print("{:>16}  {:>19}  {:>19}  {:>15}  {:>10.0f}\n", core::format_number(rung.scale), m[0], m[1],
+                 rung.has_r() ? fmt::format("{:.3f} ± {:.3f}", rung.r, rung.r_ci) : "-", rung.wall_s);
+    }
+    fmt::print("\nverdict: {}\n", ladder.verdict.text);
+    fmt::print("table: {}\nplots: {} and {}\n", (ladder.folder / "ladder.csv").string(),
+               (ladder.folder / "ladder.svg").string(), (ladder.folder / "ladder_m_rev.svg").string());
+    bool all = true;
+    for (const auto& rung : ladder.rungs) all = all && rung.has_r();
+    return all ? 0 : static_cast<int>(core::ExitCode::design_failed);
+  };
+}
+
+}  // namespace designer::cli
