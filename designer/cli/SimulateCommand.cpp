@@ -3,12 +3,14 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <memory>
 
 #include "CaseOptions.hpp"
 #include "Commands.hpp"
 #include "StudyOptions.hpp"
 #include "designer/conveying/Conveying.hpp"
+#include "designer/conveying/Diagnostics.hpp"
 #include "designer/core/Error.hpp"
 #include "designer/core/Interrupt.hpp"
 #include "designer/core/Text.hpp"
@@ -134,6 +136,17 @@ Runner add_simulate_command(CLI::App& app) {
     fmt::print("wall time   {:.1f} s, of which LIGGGHTS {:.1f} s ({:.2e} particle-steps/s){}\n", r.total_wall_s,
                r.engine_wall_s, r.engine_wall_s > 0 ? r.particle_steps / r.engine_wall_s : 0.0,
                r.reused ? "  [re-used: finished before]" : "");
+    if (const auto d = conveying::diagnose(r.folder, request)) {
+      using conveying::Zone;
+      fmt::print(
+          "bed         at the end: {:.1f} g in the domain; filling zone {:.0f} kg/m3; overlap / diameter in the cone "
+          "{:.2f} % mean, {:.2f} % at the 99th percentile; {:.2f} % of the contacts past the knee (largest "
+          "{:.2f} x its overlap)\n",
+          d->mass_kg * 1e3, d->filling_bulk_density, 100 * d->zone(Zone::cone).mean_overlap,
+          100 * d->zone(Zone::cone).p99_overlap, 100 * d->past_knee_share(),
+          std::max({d->zone(Zone::hopper).largest_knee_ratio, d->zone(Zone::filling).largest_knee_ratio,
+                    d->zone(Zone::cone).largest_knee_ratio, d->zone(Zone::bore).largest_knee_ratio}));
+    }
     if (r.segments.size() > 1) {
       double lost = 0;
       for (const auto& segment : r.segments) lost += segment.lost_wall_s;

@@ -1,4 +1,5 @@
 #include "designer/conveying/Conveying.hpp"
+#include "designer/conveying/Diagnostics.hpp"
 
 #include <fmt/format.h>
 #include <fmt/ranges.h>
@@ -1195,7 +1196,9 @@ Result simulate(const Request& q, const Context& c) {
   core::write_file_atomic(r.folder / "throughput.svg", series_svg(r, q));
   core::write_file_atomic(r.folder / "provenance.json", provenance.dump(2) + "\n");
   // Last: metrics.json marks the evaluation complete.
-  core::write_file_atomic(r.folder / kMetrics, metrics_json(r, q).dump(2) + "\n");
+  json metrics = metrics_json(r, q);
+  if (const auto diagnostics = diagnose(r.folder, q)) metrics["diagnostics"] = diagnostics_json(*diagnostics);
+  core::write_file_atomic(r.folder / kMetrics, metrics.dump(2) + "\n");
   return r;
 }
 

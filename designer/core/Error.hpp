@@ -1,5 +1,5 @@
 #pragma once
-// The three kinds of failure (docs/style.md): a bug is an assertion; bad input is an
+// The three kinds of failure: a bug is an assertion; bad input is an
 // InputError carrying every issue found; an expected failure of one design is a DesignError.
 
 #include <stdexcept>

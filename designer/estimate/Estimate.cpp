@@ -13,7 +13,7 @@ namespace designer::estimate {
 namespace {
 
 constexpr double kPi = std::numbers::pi;
-// The compression test of Table A1: 40 g in the Ø45 mm cup (PHYSICS.md §5).
+// The compression test of Table A1: 40 g in the Ø45 mm cup (docs/physics.md §5).
 constexpr double kTestCharge = 0.040;    // kg
 constexpr double kTestDiameter = 0.045;  // m
 

@@ -1,5 +1,5 @@
 #pragma once
-// The fast analytic estimate of specific throughput (docs/estimate.md, PHYSICS.md §7): the
+// The fast analytic estimate of specific throughput (docs/estimate.md, docs/physics.md §7): the
 // low-fidelity model beside every DEM result and for screening a design space in
 // milliseconds. Always an estimate: its one free factor is fitted to our own DEM results.
 //

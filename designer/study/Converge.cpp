@@ -1,6 +1,7 @@
 #include "designer/study/Converge.hpp"
 
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 
 #include <algorithm>
 #include <cmath>
@@ -65,6 +66,30 @@ const Row* row_of(const Rung& rung, const std::string& form) {
   return nullptr;
 }
 
+// The bed's diagnostics at the end of an evaluation (metrics.json, designer simulate), or null.
+json diagnostics_of(const Plan& plan, const Row& row) {
+  if (row.evaluation.run_folder.empty()) return nullptr;
+  const json metrics = read_json(plan.out / row.evaluation.run_folder / "metrics.json");
+  return metrics.is_object() && metrics.contains("diagnostics") ? metrics.at("diagnostics") : json(nullptr);
+}
+
+// The numbers of the diagnostics the ladder's table shows: mass in the domain (g), the filling
+// zone's bulk density, the cone's mean and 99th-percentile overlap per diameter, the share of
+// contacts past the knee and the largest overlap over the knee's (empty when none).
+std::vector<double> diagnostic_columns(const json& d) {
+  if (!d.is_object()) return std::vector<double>(6, NAN);
+  const json& cone = d.at("zones").at("cone");
+  double largest = 0;
+  for (const auto& [name, zone] : d.at("zones").items())
+    largest = std::max(largest, json_number(zone, "largest_overlap_per_knee"));
+  return {json_number(d, "mass_g"),
+          json_number(d, "filling_zone_bulk_density_kg_m3"),
+          json_number(cone, "mean_overlap_per_diameter"),
+          json_number(cone, "p99_overlap_per_diameter"),
+          json_number(d, "past_knee_share"),
+          largest};
+}
+
 std::string ladder_svg(const Ladder& ladder, bool r_plot) {
   report::PlotSpec plot;
   plot.x_label = "log10 stiffness_scale (0 = the calibrated contact law)";
@@ -118,7 +143,8 @@ json ladder_json(const Ladder& ladder) {
                       {"revolutions", number_or_null(row.outcome.revolutions)},
                       {"engine_wall_s", number_or_null(row.outcome.engine_wall_s)},
                       {"particle_steps_per_s", number_or_null(row.outcome.particle_steps / row.outcome.engine_wall_s)},
-                      {"run_folder", row.evaluation.run_folder.string()}});
+                      {"run_folder", row.evaluation.run_folder.string()},
+                      {"diagnostics", diagnostics_of(rung.plan, row)}});
     }
     rungs.push_back({{"stiffness_scale", rung.scale},
                      {"r", number_or_null(rung.r)},
@@ -227,15 +253,19 @@ Ladder run_ladder(const SweepSetup& setup, const std::vector<double>& scales, jo
 std::string ladder_csv(const Ladder& ladder) {
   std::string out =
       "stiffness_scale,material,status,m_rev_g,m_rev_ci95_g,r,r_ci95,particles,revolutions,engine_wall_s,"
-      "particle_steps_per_s,run_folder\n";
+      "particle_steps_per_s,mass_in_domain_g,filling_zone_bulk_density_kg_m3,cone_mean_overlap_per_diameter,"
+      "cone_p99_overlap_per_diameter,past_knee_share,largest_overlap_per_knee,run_folder\n";
   const auto number = [](double v) { return std::isfinite(v) ? fmt::format("{:.6g}", v) : std::string(); };
   for (const auto& rung : ladder.rungs) {
     for (const auto& row : rung.rows) {
       const auto& o = row.outcome;
-      out += fmt::format("{},{},{},{},{},{},{},{},{},{},{},{}\n", scale_label(rung.scale), row.evaluation.material,
+      std::vector<std::string> diagnostics;
+      for (double v : diagnostic_columns(diagnostics_of(rung.plan, row))) diagnostics.push_back(number(v));
+      out += fmt::format("{},{},{},{},{},{},{},{},{},{},{},{},{}\n", scale_label(rung.scale), row.evaluation.material,
                          o.status, number(o.m_rev_g), number(o.m_rev_ci_g), number(rung.r), number(rung.r_ci),
                          number(o.particles), number(o.revolutions), number(o.engine_wall_s),
-                         number(o.particle_steps / o.engine_wall_s), row.evaluation.run_folder.string());
+                         number(o.particle_steps / o.engine_wall_s), fmt::format("{}", fmt::join(diagnostics, ",")),
+                         row.evaluation.run_folder.string());
     }
   }
   return out;

@@ -20,7 +20,7 @@ folder=$(dirname "$(ls "$out"/converge/*/ladder.json 2>/dev/null | head -1)")
   { fail "converge (exit $status)"; cat "$work/run.txt"; }
 grep -q "^verdict: \(converged from stiffness_scale\|not converged\)" "$work/run.txt" &&
   pass "it ends with a verdict: $(grep '^verdict:' "$work/run.txt" | cut -c1-100)" || fail "no verdict"
-python3 - "$folder/ladder.json" "$folder/ladder.csv" <<'PY' && pass "ladder.json has R with its interval at every rung; the CSV a row per rung and material" ||
+python3 - "$folder/ladder.json" "$folder/ladder.csv" <<'PY' && pass "ladder.json has R with its interval and the bed's diagnostics at every rung; the CSV a row per rung and material" ||
 import json, sys, csv
 j = json.load(open(sys.argv[1]))
 scales = [r["stiffness_scale"] for r in j["rungs"]]
@@ -29,6 +29,11 @@ for r in j["rungs"]:
     assert r["r"] is not None and 0.3 < r["r"] < 3 and 0 < r["r_ci95"] < 0.5, r
     assert {e["material"] for e in r["evaluations"]} == {"pe-hd-virgin", "pe-hd-regrind"}
     assert all(e["engine_wall_s"] > 0 for e in r["evaluations"])
+    for e in r["evaluations"]:
+        d = e["diagnostics"]
+        assert d["particles"] > 100 and d["mass_g"] > 1 and d["filling_zone_bulk_density_kg_m3"] > 100, d
+        assert 0 < d["zones"]["cone"]["mean_overlap_per_diameter"] <= d["zones"]["cone"]["p99_overlap_per_diameter"] < 1, d
+        assert 0 <= d["past_knee_share"] <= 1, d
 assert j["verdict"]["text"]
 rows = list(csv.DictReader(open(sys.argv[2])))
 assert len(rows) == 6 and all(row["status"] == "ok" for row in rows), rows

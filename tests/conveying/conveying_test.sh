@@ -52,6 +52,18 @@ assert p["seeds"]["insertion"] > 10000
 assert p["fidelity"]["fidelity"] == "smoke"
 assert len(p["hashes"]["case"]) == 16
 PY
+# The bed at the end of the run: particles, overlaps and the knee per zone, from the engine's dumps.
+python3 - "$metrics" <<'PY' && grep -q "^bed         at the end: " "$work/run.txt" &&
+import json, sys
+d = json.load(open(sys.argv[1]))["diagnostics"]
+zones = d["zones"]
+assert set(zones) == {"hopper", "filling zone", "cone", "grooved bore"}, zones
+assert sum(z["particles"] for z in zones.values()) == d["particles"] > 100, d
+assert all(z["contacts"] > 0 and 0 < z["mean_overlap_per_diameter"] <= z["p99_overlap_per_diameter"] for z in zones.values()), zones
+assert d["filling_zone_bulk_density_kg_m3"] > 100 and 0 <= d["past_knee_share"] <= 1, d
+PY
+  pass "metrics.json and the output describe the bed at the end: particles, overlaps and the knee per zone" ||
+  { fail "diagnostics"; grep -A3 diagnostics "$metrics" | head; }
 # Atomic results: no staging folders or temporary files are left behind.
 leftovers=$(find "$out" -name '*.partial-*' -o -name '*.tmp*' | head -3)
 [[ -z "$leftovers" ]] && pass "nothing half-written is left" || fail "left behind: $leftovers"

@@ -25,7 +25,7 @@ const double kHelix = std::atan(kLead / (kPi * kMean));
 const double kWidth = (kLead - 3.5e-3) * std::cos(kHelix);
 
 TEST(Estimate, DarnellMolMatchesAHandCheckedChannel) {
-  // By hand (Python, PHYSICS.md §7): phi 20.3731°, K 0.651311, M 0.472205, theta 33.6149°,
+  // By hand (Python, docs/physics.md §7): phi 20.3731°, K 0.651311, M 0.472205, theta 33.6149°,
   // eta 0.641590 for f_b = 1.0, f_s = 0.303.
   const double theta = estimate::conveying_angle(kBore, kMean, kHelix, 1.0, 0.303, kDepth, kWidth);
   EXPECT_NEAR(kHelix * 180 / kPi, 20.3731, 1e-4);
