@@ -747,16 +747,16 @@ std::string changed_description(const Settings& settings) {
 }
 
 std::string r_bias_caveat(const Settings& settings) {
-  // From 8 x fast's stiffness on, the standard feed zone's R moved by less than its interval
-  // per doubling (0.736 -> 0.707 +- 0.033 at 16 x; docs/conveying.md, the stiffness ladder).
-  // The cost: 1.6-2.4 x fast's wall time per evaluation, both at the time step of 0.3
-  // (2026-12-21, phi_Z 5/10/15 deg at 50 mm; docs/conveying.md, the cone angle at 8 x).
-  constexpr double converged_scale = 2e-3;
-  if (settings.stiffness_scale >= converged_scale) return "";
+  // The stiffest rung measured in both the 38 and the 50 mm design, where R stopped moving by
+  // more than its interval per step (docs/lab/2026-12-22-stiffness-ladder.md); not yet the
+  // ladder's verdict, which needs the rungs above it.
+  constexpr double settled_scale = 1.6e-2;
+  if (settings.stiffness_scale >= settled_scale) return "";
   return fmt::format(
-      "contacts {} x the calibrated stiffness: R reads too close to 1 (standard 38 mm feed zone: R 0.96 at fast's "
-      "2.5e-4, 0.74 at 2e-3, 0.71 at 4e-3; docs/conveying.md); for R to choose a design by, add --setting "
-      "stiffness_scale=2e-3 (1.6-2.4 x the time per evaluation)",
+      "contacts {} x the calibrated stiffness: R reads too close to 1 (spheres at phi_Z 10 deg: R 0.96 at fast's "
+      "2.5e-4 and 0.74 at 1.6e-2 in the standard 38 mm feed zone, 1.03 and 0.73 in the 50 mm design; "
+      "docs/conveying.md); for R to choose a design by, add --setting stiffness_scale=1.6e-2 (3.5-5.5 x the time "
+      "per evaluation)",
       format_number(settings.stiffness_scale));
 }
 
