@@ -20,10 +20,7 @@ namespace {
 
 std::vector<double> parse_ladder(const std::string& text, std::vector<core::Issue>& issues) {
   std::vector<double> scales;
-  size_t start = 0;
-  while (start <= text.size()) {
-    const size_t comma = text.find(',', start);
-    const std::string word = text.substr(start, comma == std::string::npos ? std::string::npos : comma - start);
+  for (const auto& word : split_list(text)) {
     const auto value = core::parse_number(word);
     if (!value) {
       issues.push_back({"--ladder", fmt::format("= {}: '{}' is not a number (stiffness_scale values, e.g. "
@@ -32,8 +29,6 @@ std::vector<double> parse_ladder(const std::string& text, std::vector<core::Issu
       return {};
     }
     scales.push_back(*value);
-    if (comma == std::string::npos) break;
-    start = comma + 1;
   }
   return scales;
 }

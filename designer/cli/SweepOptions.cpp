@@ -56,6 +56,8 @@ void add_axis(params::Study& study, const std::string& key, const std::string& s
   study.origin["sweep." + canonical] = flag;
 }
 
+}  // namespace
+
 std::vector<std::string> split_list(const std::string& text) {
   std::vector<std::string> out;
   size_t start = 0;
@@ -70,6 +72,8 @@ std::vector<std::string> split_list(const std::string& text) {
   }
   return out;
 }
+
+namespace {
 
 // "--vary a=5:15,b=38:65" is two assignments; "--vary a=1,2,3" is one list (a piece
 // without '=' continues the previous one).

@@ -44,6 +44,9 @@ struct SweepOptions {
   [[nodiscard]] Prepared prepare();
 };
 
+/// The comma-separated words of `text`, trimmed, empty ones dropped.
+[[nodiscard]] std::vector<std::string> split_list(const std::string& text);
+
 /// This executable's absolute path (the jobs run it).
 [[nodiscard]] std::filesystem::path self_executable();
 

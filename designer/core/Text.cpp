@@ -68,3 +68,14 @@ std::string shell_quote(std::string_view word) {
 }
 
 }  // namespace designer::core
+
+namespace designer::core {
+
+std::string read_file_or_empty(const std::filesystem::path& path) {
+  std::ifstream in(path);
+  std::stringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
+
+}  // namespace designer::core

@@ -23,6 +23,9 @@ void write_file_atomic(const std::filesystem::path& path, std::string_view conte
 /// The word in single quotes for /bin/sh ("it's" -> 'it'\''s').
 [[nodiscard]] std::string shell_quote(std::string_view word);
 
+/// Whole file as text, or "" when it is missing or unreadable (a record that may not exist yet).
+[[nodiscard]] std::string read_file_or_empty(const std::filesystem::path& path);
+
 /// Whole file as text; throws InputError naming the path if it is missing or unreadable.
 [[nodiscard]] std::string read_text_file(const std::filesystem::path& path, std::string_view what);
 

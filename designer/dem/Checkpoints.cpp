@@ -25,13 +25,6 @@ constexpr const char* kPrefix = "checkpoint.";
 constexpr const char* kRestart = "state.restart";
 constexpr const char* kState = "state.in";
 
-std::string read_or_empty(const fs::path& path) {
-  std::ifstream in(path);
-  std::stringstream text;
-  text << in.rdbuf();
-  return text.str();
-}
-
 // The number of a checkpoint folder's name, or 0 for anything else (checkpoint.tmp).
 int checkpoint_number(const fs::path& folder) {
   const std::string name = folder.filename().string();
@@ -83,7 +76,7 @@ std::vector<Checkpoint> list_checkpoints(const fs::path& work_dir) {
 }
 
 std::string checkpoint_problem(const Checkpoint& c, const std::string& case_name) {
-  const std::string state = read_or_empty(c.folder / kState);
+  const std::string state = core::read_file_or_empty(c.folder / kState);
   const std::string header = fmt::format("# checkpoint {} of case {}:", c.number, case_name);
   if (!state.starts_with(header)) {
     const std::string first = state.substr(0, state.find('\n'));
@@ -126,7 +119,7 @@ void write_heartbeat(const fs::path& work_dir, const Heartbeat& h) {
 }
 
 std::optional<Heartbeat> read_heartbeat(const fs::path& work_dir) {
-  const auto j = json::parse(read_or_empty(work_dir / kHeartbeat), nullptr, false);
+  const auto j = json::parse(core::read_file_or_empty(work_dir / kHeartbeat), nullptr, false);
   if (j.is_discarded() || !j.is_object()) return std::nullopt;
   Heartbeat h;
   h.pid = j.value("pid", 0L);

@@ -31,13 +31,6 @@ constexpr const char* kStatusFile = "STATUS.json";
 constexpr const char* kLog = "log.liggghts";
 constexpr const char* kScreen = "screen.txt";
 
-std::string read_or_empty(const fs::path& path) {
-  std::ifstream in(path);
-  std::stringstream text;
-  text << in.rdbuf();
-  return text.str();
-}
-
 // A thermo row: numbers only. ("1 by 1 by 2 MPI processor grid" starts with one too.)
 bool is_thermo_row(const std::string& line) {
   std::istringstream words(line);
@@ -67,7 +60,7 @@ std::string last_thermo_line(const fs::path& output) {
 RunResult read_status(const fs::path& folder) {
   RunResult result;
   result.folder = folder;
-  const auto j = nlohmann::json::parse(read_or_empty(folder / kStatusFile), nullptr, false);
+  const auto j = nlohmann::json::parse(core::read_file_or_empty(folder / kStatusFile), nullptr, false);
   if (j.is_discarded() || !j.contains("status")) return result;
   result.status = j.at("status") == "finished" ? RunStatus::finished : RunStatus::crashed;
   result.message = j.value("message", "");
@@ -161,7 +154,7 @@ nlohmann::json segments_json(const std::vector<Segment>& segments) {
 
 std::vector<Segment> read_segments(const fs::path& work_dir) {
   std::vector<Segment> out;
-  const auto j = nlohmann::json::parse(read_or_empty(work_dir / kSegments), nullptr, false);
+  const auto j = nlohmann::json::parse(core::read_file_or_empty(work_dir / kSegments), nullptr, false);
   if (!j.is_array()) return out;
   for (const auto& s : j) {
     if (!s.is_object()) continue;
@@ -180,7 +173,7 @@ double total_wall(const std::vector<Segment>& segments) {
 // The engine wall time of the whole run when the runner first saw `checkpoint` complete
 // (seen.json, written beside it then), or NAN when it never saw it.
 double seen_at(const fs::path& checkpoint) {
-  const auto j = nlohmann::json::parse(read_or_empty(checkpoint / "seen.json"), nullptr, false);
+  const auto j = nlohmann::json::parse(core::read_file_or_empty(checkpoint / "seen.json"), nullptr, false);
   return j.is_object() ? j.value("run_wall_s", NAN) : NAN;
 }
 
@@ -382,7 +375,7 @@ EngineRun run_engine(const fs::path& staging, const std::vector<std::string>& co
   result.wall_s = std::chrono::duration<double>(Clock::now() - start).count();
   if (!result.done) return result;
 
-  const std::string log = read_or_empty(staging / kLog) + read_or_empty(staging / kScreen);
+  const std::string log = core::read_file_or_empty(staging / kLog) + core::read_file_or_empty(staging / kScreen);
   const std::string error = engine_error(log);
   const int code = result.wait_status;
   if (WIFEXITED(code) && WEXITSTATUS(code) == 127) {

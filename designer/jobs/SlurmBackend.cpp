@@ -52,13 +52,6 @@ CommandOutput run(const std::string& command) {
   return out;
 }
 
-std::string read_or_empty(const fs::path& path) {
-  std::ifstream in(path);
-  std::stringstream text;
-  text << in.rdbuf();
-  return text.str();
-}
-
 std::string trim(std::string text) {
   while (!text.empty() && std::isspace(static_cast<unsigned char>(text.back()))) text.pop_back();
   while (!text.empty() && std::isspace(static_cast<unsigned char>(text.front()))) text.erase(0, 1);
@@ -89,7 +82,7 @@ class SlurmBackend final : public Backend {
     if (fs::exists(id_file)) {
       // Left by an earlier process of this study: adopt it while SLURM still has it.
       if (!adoptable_) adoptable_ = active();
-      const std::string old = trim(read_or_empty(id_file));
+      const std::string old = trim(core::read_file_or_empty(id_file));
       if (!old.empty() && adoptable_->count(old) != 0) {
         jobs_[job.id] = {old};
         return;
@@ -153,7 +146,7 @@ class SlurmBackend final : public Backend {
       Tracked& job = it->second;
       const fs::path exit_file = file(it->first, "exit");
       if (fs::exists(exit_file)) {
-        const std::string code = trim(read_or_empty(exit_file));
+        const std::string code = trim(core::read_file_or_empty(exit_file));
         done.push_back({it->first, code.empty() ? -1 : std::atoi(code.c_str()), {}});
         it = jobs_.erase(it);
         continue;
