@@ -4,6 +4,7 @@
 
 #include <unistd.h>
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <ctime>
@@ -43,6 +44,9 @@ constexpr double kPackFraction = 0.25;
 const double kPourSpeed = std::sqrt(2.0 * kGravity * 25e-3);
 // Rows of press.txt are averages over this many steps.
 constexpr int kChunk = 200;
+// The fit stops once both misses are this small: well inside the acceptance's 5 %, which the
+// spread over packings (about 4 % in the end force) must also fit into.
+constexpr double kFitTolerance = 0.02;
 
 std::string shape_tag(Shape shape) {
   return std::string(materials::shape_name(shape));
@@ -282,6 +286,7 @@ CompressionResult compression(const Material& m, const Context& c, int seed) {
   CompressionResult result;
   result.folder = r.folder;
   result.wall_s = r.wall_s;
+  result.reused = r.reused;
   result.charge_mass = read_key_values(r.folder / "fill.txt", {"inserted_kg"})["inserted_kg"] / c.settings.mass_scale;
   if (result.charge_mass < 0.99 * v.charge) {
     throw core::DesignError(
@@ -426,6 +431,119 @@ double target_slope_ratio(const Material& m, const std::optional<Curve>& measure
   return b.slope1 > 0 ? b.slope2 / b.slope1 : 1;
 }
 
+materials::CurvePoint tangent_knee(const Curve& c) {
+  if (c.force.empty()) return {0, 0};
+  const double last = c.force.back();
+  double xx = 0, xf = 0;                           // first stage: F = s1·x
+  double n = 0, sx = 0, sf = 0, sxx = 0, sxf = 0;  // last stage: F = a + s2·x
+  int first_points = 0;
+  for (size_t i = 0; i < c.travel.size(); ++i) {
+    const double x = c.travel[i], f = c.force[i];
+    if (f <= 0.10 * last) xx += x * x, xf += x * f, ++first_points;
+    if (f >= 0.75 * last) n += 1, sx += x, sf += f, sxx += x * x, sxf += x * f;
+  }
+  if (first_points < 3 || n < 3 || xx <= 0) return {0, 0};
+  const double s1 = xf / xx;
+  const double s2 = (n * sxf - sx * sf) / (n * sxx - sx * sx);
+  const double a = (sf - s2 * sx) / n;
+  if (!(s2 > s1)) return {0, 0};
+  const double x = a / (s1 - s2);
+  return x > 0 ? materials::CurvePoint{x, s1 * x} : materials::CurvePoint{0, 0};
+}
+
+CurveFeatures target_features(const Material& m, const std::optional<Curve>& measured) {
+  if (!measured) return {m.p12.travel, target_curve(m).force.back()};
+  return {tangent_knee(*measured).travel, measured->force.back()};
+}
+
+CurveFeatures curve_features(const Curve& simulated, const Curve& target) {
+  return {tangent_knee(simulated).travel, interpolate(simulated, target.travel.back())};
+}
+
+double FeatureDeviation::combined() const {
+  return std::sqrt(0.5 * (knee * knee + end_force * end_force));
+}
+
+bool FeatureDeviation::within(const Tolerances& t) const {
+  return std::abs(knee) <= t.knee && std::abs(end_force) <= t.end_force;
+}
+
+FeatureDeviation feature_deviation(const CurveFeatures& simulated, const CurveFeatures& target) {
+  return {simulated.knee_travel / target.knee_travel - 1, simulated.end_force / target.end_force - 1};
+}
+
+bool CheckResult::knee_ok() const {
+  return std::abs(knee.mean) <= tolerances.knee;
+}
+bool CheckResult::end_force_ok() const {
+  return std::abs(end_force.mean) <= tolerances.end_force;
+}
+bool CheckResult::bulk_density_ok() const {
+  return std::abs(bulk_deviation) <= tolerances.bulk_density;
+}
+bool CheckResult::accepted() const {
+  return knee_ok() && end_force_ok() && bulk_density_ok();
+}
+
+CheckResult check(const Material& m, const Context& c, int seeds, const Tolerances& tolerances) {
+  CheckResult r;
+  r.tolerances = tolerances;
+  const Curve target = target_curve(m);
+  const CurveFeatures goal = target_features(m, std::nullopt);
+  const double ratio = target_slope_ratio(m, std::nullopt);
+  std::vector<double> knees, ends, rms, floors;
+  for (int seed = 1; seed <= seeds; ++seed) {
+    const auto press = compression(m, c, seed);
+    r.curves.push_back(press.curve);
+    r.deviations.push_back(feature_deviation(curve_features(press.curve, target), goal));
+    knees.push_back(r.deviations.back().knee);
+    ends.push_back(r.deviations.back().end_force);
+    rms.push_back(curve_error(press.curve, target));
+    floors.push_back(best_bilinear(press.curve, ratio).floor);
+  }
+  r.knee = mean_and_spread(knees);
+  r.end_force = mean_and_spread(ends);
+  r.rms = mean_and_spread(rms);
+  r.floor_at_target_ratio = mean_and_spread(floors);
+  r.bulk = bulk_density(m, c);
+  r.bulk_deviation = r.bulk.mean / m.bulk_density_estimate - 1;
+
+  const auto pair = [](const MeanSpread& v) { return nlohmann::json::array({v.mean, v.spread}); };
+  nlohmann::json j = {
+      {"material", m.name},
+      {"shape", shape_tag(c.shape)},
+      {"fidelity", params::fidelity_name(c.settings.fidelity)},
+      {"k11_n_per_m", m.particle.k11},
+      {"f12_n", m.particle.f12},
+      {"ratio", m.particle.ratio},
+      {"seeds", seeds},
+      {"tolerances",
+       {{"knee", tolerances.knee}, {"end_force", tolerances.end_force}, {"bulk_density", tolerances.bulk_density}}},
+      {"target_knee_mm", goal.knee_travel * 1e3},
+      {"target_end_force_n", goal.end_force},
+      {"knee_deviation_mean_sd", pair(r.knee)},
+      {"end_force_deviation_mean_sd", pair(r.end_force)},
+      {"error_rms_mean_sd", pair(r.rms)},
+      {"floor_at_target_ratio_mean_sd", pair(r.floor_at_target_ratio)},
+      {"bulk_density_g_cm3_mean_sd", {r.bulk.mean / 1e3, r.bulk.spread / 1e3}},
+      {"bulk_density_estimate_g_cm3", m.bulk_density_estimate / 1e3},
+      {"bulk_density_deviation", r.bulk_deviation},
+      {"paper_p12_new_mm_n", {m.p12_new.travel * 1e3, m.p12_new.force}},
+      {"accepted", r.accepted()}};
+  nlohmann::json per_seed = nlohmann::json::array();
+  for (size_t i = 0; i < r.deviations.size(); ++i) {
+    per_seed.push_back({{"seed", i + 1},
+                        {"knee_deviation", r.deviations[i].knee},
+                        {"end_force_deviation", r.deviations[i].end_force},
+                        {"error_rms", rms[i]}});
+  }
+  j["per_seed"] = per_seed;
+  const fs::path folder = c.out / m.name / fmt::format("check-{}", run_tag(c));
+  fs::create_directories(folder);
+  core::write_file_atomic(folder / "check.json", j.dump(2) + "\n");
+  return r;
+}
+
 Curve read_curve_csv(const fs::path& path) {
   const std::string text = core::read_text_file(path, "measured curve (CSV: travel mm, force N)");
   Curve c;
@@ -454,97 +572,223 @@ Curve read_curve_csv(const fs::path& path) {
   return c;
 }
 
+RootSearch solve_misses(const Misses& misses, std::vector<double> x, const FeatureDeviation& at_x, int budget,
+                        double tolerance, double step) {
+  RootSearch out{x, at_x, 1, ""};
+  const auto vec = [](const FeatureDeviation& d) { return std::array<double, 2>{d.knee, d.end_force}; };
+  const auto done = [&](const FeatureDeviation& d) {
+    return std::abs(d.knee) <= tolerance && std::abs(d.end_force) <= tolerance;
+  };
+  if (done(at_x)) return out.stop_reason = fmt::format("both misses within {:.0f} %", 100 * tolerance), out;
+  std::array<double, 2> r = vec(at_x);
+  std::array<std::array<double, 2>, 2> jacobian{};  // jacobian[i][j] = d r_i / d x_j
+  const auto remember = [&](const std::vector<double>& point, const FeatureDeviation& d) {
+    if (d.combined() < out.misses.combined()) out.x = point, out.misses = d;
+  };
+  for (int j = 0; j < 2; ++j) {
+    // Forwards, or backwards when the forward probe fails.
+    std::optional<FeatureDeviation> d;
+    double h = 0;
+    for (const double sign : {1.0, -1.0}) {
+      h = sign * step;
+      auto probe = x;
+      probe[j] += h;
+      ++out.evaluations;
+      if ((d = misses(probe))) {
+        remember(probe, *d);
+        break;
+      }
+    }
+    if (!d) return out.stop_reason = "the slopes could not be measured (both probes failed)", out;
+    const auto rj = vec(*d);
+    for (int i = 0; i < 2; ++i) jacobian[i][j] = (rj[i] - r[i]) / h;
+    if (done(*d)) return out.stop_reason = fmt::format("both misses within {:.0f} %", 100 * tolerance), out;
+  }
+  // A step is at most max_step in log10 (x1.6 at first). The misses are noisy (one packing's
+  // chance), so a step that lands worse than the best point goes back there with half the
+  // room, keeping what the step taught the slopes.
+  double max_step = 0.2;
+  while (out.evaluations < budget) {
+    const double det = jacobian[0][0] * jacobian[1][1] - jacobian[0][1] * jacobian[1][0];
+    if (!(std::abs(det) > 1e-12)) return out.stop_reason = "the misses do not depend on the law (singular slopes)", out;
+    std::array<double, 2> dx{-(jacobian[1][1] * r[0] - jacobian[0][1] * r[1]) / det,
+                             -(-jacobian[1][0] * r[0] + jacobian[0][0] * r[1]) / det};
+    const double size = std::max(std::abs(dx[0]), std::abs(dx[1]));
+    if (size > max_step) dx[0] *= max_step / size, dx[1] *= max_step / size;
+    if (std::max(std::abs(dx[0]), std::abs(dx[1])) < 0.002) return out.stop_reason = "steps below 0.5 %", out;
+    std::optional<FeatureDeviation> d;
+    std::vector<double> next;
+    while (!d && out.evaluations < budget) {
+      next = {x[0] + dx[0], x[1] + dx[1]};
+      ++out.evaluations;
+      if (!(d = misses(next))) dx[0] /= 2, dx[1] /= 2;
+    }
+    if (!d) break;
+    const bool better = d->combined() < out.misses.combined();
+    remember(next, *d);
+    if (done(*d)) return out.stop_reason = fmt::format("both misses within {:.0f} %", 100 * tolerance), out;
+    // Broyden's update: the slopes that explain this step exactly, changed least.
+    const auto rn = vec(*d);
+    const double dx2 = dx[0] * dx[0] + dx[1] * dx[1];
+    for (int i = 0; i < 2; ++i) {
+      const double predicted = jacobian[i][0] * dx[0] + jacobian[i][1] * dx[1];
+      for (int j = 0; j < 2; ++j) jacobian[i][j] += (rn[i] - r[i] - predicted) * dx[j] / dx2;
+    }
+    if (better) {
+      x = next, r = rn;
+    } else {
+      x = out.x, r = vec(out.misses);
+      max_step /= 2;
+      if (max_step < 0.004) return out.stop_reason = "no step improves on the best point (within the noise)", out;
+    }
+  }
+  out.stop_reason = "evaluation budget used up";
+  return out;
+}
+
 FitResult fit(const Material& material, const Context& c, const FitOptions& options) {
   const auto& measured = options.measured;
   const Curve target = measured ? *measured : target_curve(material);
-  const fs::path folder =
-      c.out / material.name / fmt::format("fit-{}{}", run_tag(c), options.free_ratio ? "-free-ratio" : "");
+  const CurveFeatures goal = target_features(material, measured);
+  const fs::path folder = c.out / material.name /
+                          fmt::format("fit-{}{}{}", run_tag(c), options.free_ratio ? "-free-ratio" : "",
+                                      options.seeds > 1 ? fmt::format("-{}-seeds", options.seeds) : "");
   fs::create_directories(folder);
 
   FitResult result;
-  const auto with_law = [&](double k11, double f12, double ratio) {
+  const auto with_law = [&](double k11, double delta12, double ratio) {
     Material m = material;
     m.particle.k11 = m.wall.k11 = k11;
-    m.particle.f12 = m.wall.f12 = f12;
+    m.particle.f12 = m.wall.f12 = k11 * delta12;
     m.particle.ratio = m.wall.ratio = ratio;
     return m;
   };
+  // The search runs on k11 and the knee's overlap δ12 = F12/k11: a quasi-static bulk curve
+  // scales with k11 at a fixed δ12 (the end force), while its knee moves with δ12 alone.
   const auto law_of = [&](const std::vector<double>& x) {
     return with_law(std::pow(10.0, x[0]), std::pow(10.0, x[1]),
                     options.free_ratio ? std::pow(10.0, x[2]) : material.particle.ratio);
   };
-  // Start: the file's law, rescaled (stiffness and knee together) by the force ratio at the
-  // target's knee travel in one first run, so that NLopt starts near the answer. A law too
-  // soft for 20 kN (particles pressed through each other: lost atoms) is stiffened first.
-  const double x_probe = measured ? 0.5 * target.travel.back() : material.p12.travel;
+  // One evaluation: the law pressed at each seed, the features' deviations and the RMS
+  // averaged over the packings.
+  struct Pressed {
+    FeatureDeviation deviation;
+    double rms = 0;
+    std::string folders;
+  };
+  const auto press = [&](const Material& m) {
+    Pressed out;
+    const double n = options.seeds;
+    for (int seed = 1; seed <= options.seeds; ++seed) {
+      const auto r = compression(m, c, seed);
+      result.simulations += r.reused ? 0 : 1;
+      const auto d = feature_deviation(curve_features(r.curve, target), goal);
+      out.deviation.knee += d.knee / n;
+      out.deviation.end_force += d.end_force / n;
+      out.rms += curve_error(r.curve, target) / n;
+      if (!out.folders.empty()) out.folders += ' ';
+      out.folders += r.folder.string();
+    }
+    return out;
+  };
+  // Start: one evaluation with the file's law, then k11 scaled by the end force's miss and
+  // δ12 by the knee's. A law too soft for 20 kN (particles pressed through each other: lost
+  // atoms) is stiffened first.
+  const double delta12_file = material.particle.f12 / material.particle.k11;
   double stiffen = 1;
-  std::optional<CompressionResult> first;
+  std::optional<Pressed> first;
   for (int attempt = 1; !first; ++attempt) {
     try {
-      first = compression(
-          with_law(material.particle.k11 * stiffen, material.particle.f12 * stiffen, material.particle.ratio), c);
+      first = press(with_law(material.particle.k11 * stiffen, delta12_file, material.particle.ratio));
     } catch (const core::DesignError& e) {
       if (attempt == 3) throw;
       stiffen *= 2.5;
       say(c, fmt::format("  start law failed ({}); trying it {} times stiffer", e.what(), stiffen));
     }
   }
-  const double ratio =
-      std::clamp(interpolate(target, x_probe) / std::max(interpolate(first->curve, x_probe), 1e-9), 0.05, 20.0) *
-      stiffen;
-  const double k11_0 = material.particle.k11 * ratio, f12_0 = material.particle.f12 * ratio;
-  say(c, fmt::format("fit {}: start k11 {:.4g} N/m, F12 {:.4g} N (file values x {:.3f})", material.name, k11_0, f12_0,
-                     ratio));
+  // The end force scales with k11 at a fixed δ12 (exactly, for a quasi-static press); the
+  // knee moves with δ12 and with k11, and the search corrects the guess.
+  const double k11_0 = material.particle.k11 * stiffen * std::clamp(1 / (1 + first->deviation.end_force), 0.05, 20.0);
+  const double delta12_0 = delta12_file * std::clamp(1 / (1 + first->deviation.knee), 0.5, 2.0);
+  say(c, fmt::format("fit {}: start k11 {:.4g} N/m, F12 {:.4g} N (knee overlap {:.4g} mm)", material.name, k11_0,
+                     k11_0 * delta12_0, delta12_0 * 1e3));
 
-  const optimize::Objective objective = [&](const std::vector<double>& x) -> optimize::Outcome {
-    if (core::interrupted()) throw core::Interrupted{};
-    const Material m = law_of(x);
-    try {
-      const auto r = compression(m, c);
-      const double e = curve_error(r.curve, target);
-      say(c, fmt::format("  error {:.2f} %", 100 * e));
-      return {e, r.folder.string()};
-    } catch (const core::DesignError& e) {
-      say(c, fmt::format("  failed: {}", e.what()));
-      return {std::nullopt, e.what()};
-    }
-  };
-  optimize::Problem problem;
-  problem.names = {"log10_k11_n_per_m", "log10_f12_n"};
-  problem.x0 = {std::log10(k11_0), std::log10(f12_0)};
-  problem.lower = {problem.x0[0] - 1.0, problem.x0[1] - 1.5};
-  problem.upper = {problem.x0[0] + 1.0, problem.x0[1] + 1.5};
-  problem.initial_step = {0.15, 0.25};
-  if (options.free_ratio) {  // ratio between 1 (one stage) and 100
-    problem.names.push_back("log10_ratio");
-    problem.x0.push_back(std::log10(material.particle.ratio));
-    problem.lower.push_back(0.0);
-    problem.upper.push_back(2.0);
-    problem.initial_step.push_back(0.2);
+  const std::string packings = options.seeds > 1 ? fmt::format(" (mean of {} packings)", options.seeds) : "";
+  std::vector<double> best_x;
+  std::string objective_name;
+  if (!options.free_ratio) {
+    // Two misses, two unknowns: a root, not a minimum.
+    objective_name = fmt::format("tangent knee and end force over {} packing(s), Broyden", options.seeds);
+    const Misses misses = [&](const std::vector<double>& x) -> std::optional<FeatureDeviation> {
+      if (core::interrupted()) throw core::Interrupted{};
+      try {
+        const auto pressed = press(law_of(x));
+        say(c, fmt::format("  knee {:+.1f} %, end force {:+.1f} %, RMS {:.1f} %{}", 100 * pressed.deviation.knee,
+                           100 * pressed.deviation.end_force, 100 * pressed.rms, packings));
+        return pressed.deviation;
+      } catch (const core::DesignError& e) {
+        say(c, fmt::format("  failed: {}", e.what()));
+        return std::nullopt;
+      }
+    };
+    const std::vector<double> x0 = {std::log10(k11_0), std::log10(delta12_0)};
+    const auto at_x0 = misses(x0);
+    if (!at_x0) throw core::DesignError(fmt::format("fit of {}: the start law failed", material.name));
+    const auto found = solve_misses(misses, x0, *at_x0, c.settings.fit_evaluations, kFitTolerance, 0.05);
+    best_x = found.x;
+    result.evaluations = found.evaluations + 1;  // and the file's law
+    result.stop_reason = found.stop_reason;
+  } else {
+    // With the ratio free there is a third unknown: the curve's whole shape joins in.
+    const optimize::Objective objective = [&](const std::vector<double>& x) -> optimize::Outcome {
+      if (core::interrupted()) throw core::Interrupted{};
+      try {
+        const auto [d, rms, folders] = press(law_of(x));
+        say(c, fmt::format("  knee {:+.1f} %, end force {:+.1f} %, RMS {:.1f} %{}", 100 * d.knee, 100 * d.end_force,
+                           100 * rms, packings));
+        return {std::sqrt((2 * d.combined() * d.combined() + rms * rms) / 3), folders};
+      } catch (const core::DesignError& e) {
+        say(c, fmt::format("  failed: {}", e.what()));
+        return {std::nullopt, e.what()};
+      }
+    };
+    optimize::Problem problem;
+    problem.objective_name = objective_name =
+        fmt::format("tangent knee, end force and RMS over {} packing(s)", options.seeds);
+    problem.names = {"log10_k11_n_per_m", "log10_delta12_m", "log10_ratio"};
+    problem.x0 = {std::log10(k11_0), std::log10(delta12_0), std::log10(material.particle.ratio)};
+    // k11 and δ12 within a decade of the start, the ratio between 1 (one stage) and 100.
+    problem.lower = {problem.x0[0] - 1.0, problem.x0[1] - 1.0, 0.0};
+    problem.upper = {problem.x0[0] + 1.0, problem.x0[1] + 1.0, 2.0};
+    problem.initial_step = {0.05, 0.05, 0.2};
+    problem.algorithm = optimize::Algorithm::bobyqa;
+    problem.max_evaluations = c.settings.fit_evaluations;
+    problem.xtol_abs = 0.002;  // 0.5 % in k11 and δ12: below that the curve is within its noise
+    problem.stop_value = 0.01;
+    problem.failure_penalty = 10.0;
+    const auto found = optimize::minimize(objective, problem, folder / "journal.jsonl");
+    best_x = found.x;
+    result.evaluations = static_cast<int>(found.trace.size()) + 1;
+    result.stop_reason = found.stop_reason;
   }
-  problem.algorithm = optimize::Algorithm::bobyqa;
-  problem.max_evaluations = c.settings.fit_evaluations;
-  problem.xtol_abs = 0.004;  // 1 % in k11 and F12: below that the curve is within its noise
-  problem.stop_value = 0.02;
-  problem.failure_penalty = 10.0;
-  const auto found = optimize::minimize(objective, problem, folder / "journal.jsonl");
 
-  result.evaluations = static_cast<int>(found.trace.size());
-  for (const auto& e : found.trace) result.simulations += e.replayed ? 0 : 1;
-  result.error = found.f;
-  result.stop_reason = found.stop_reason;
-  result.fitted = law_of(found.x);
+  result.fitted = law_of(best_x);
   // The best curve: from this call, or re-read from its (finished, re-used) run.
   result.best_curve = compression(result.fitted, c).curve;
   result.shape = best_bilinear(result.best_curve);
   result.shape_at_target_ratio = best_bilinear(result.best_curve, target_slope_ratio(material, measured));
   result.knee = result.shape.knee;
+  const Pressed best = press(result.fitted);
+  result.deviation = best.deviation;
+  result.error = best.rms;
 
-  const std::string command =
-      fmt::format("designer calibrate fit --material {} --shape {} --fidelity {}{}", material.name, shape_tag(c.shape),
-                  params::fidelity_name(c.settings.fidelity), options.free_ratio ? " --free-ratio" : "");
-  const std::string provenance = fmt::format("calibrated: `{}` on {} (bulk-curve error {:.2f} % RMS, {} simulations)",
-                                             command, today(), 100 * result.error, result.evaluations);
+  const std::string command = fmt::format("designer calibrate fit --material {} --shape {} --fidelity {}{}{}",
+                                          material.name, shape_tag(c.shape), params::fidelity_name(c.settings.fidelity),
+                                          options.free_ratio ? " --free-ratio" : "",
+                                          options.seeds > 1 ? fmt::format(" --seeds {}", options.seeds) : "");
+  const std::string provenance = fmt::format(
+      "calibrated: `{}` on {} (knee {:+.1f} %, end force {:+.1f} %, bulk-curve RMS {:.1f} %, {} simulations)", command,
+      today(), 100 * result.deviation.knee, 100 * result.deviation.end_force, 100 * result.error, result.evaluations);
   result.fitted.provenance["contact.particle.k11_n_per_m"] = provenance;
   result.fitted.provenance["contact.particle.f12_n"] = provenance;
   if (options.free_ratio) result.fitted.provenance["contact.particle.ratio"] = provenance;
@@ -558,6 +802,10 @@ FitResult fit(const Material& material, const Context& c, const FitOptions& opti
                             {"f12_n", result.fitted.particle.f12},
                             {"ratio", result.fitted.particle.ratio},
                             {"ratio_fitted", options.free_ratio},
+                            {"objective", objective_name},
+                            {"seeds", options.seeds},
+                            {"knee_deviation", result.deviation.knee},
+                            {"end_force_deviation", result.deviation.end_force},
                             {"error_rms", result.error},
                             {"evaluations", result.evaluations},
                             {"stop_reason", result.stop_reason},
@@ -568,6 +816,8 @@ FitResult fit(const Material& material, const Context& c, const FitOptions& opti
                             {"bilinear_floor_at_target_ratio_rms", result.shape_at_target_ratio.floor},
                             {"paper_p12_new_mm_n", {material.p12_new.travel * 1e3, material.p12_new.force}},
                             {"target_p12_mm_n", {material.p12.travel * 1e3, material.p12.force}},
+                            {"target_knee_mm", goal.knee_travel * 1e3},
+                            {"target_end_force_n", goal.end_force},
                             {"material_file", result.material_file.string()}};
   core::write_file_atomic(folder / "fit.json", summary.dump(2) + "\n");
   return result;

@@ -61,6 +61,7 @@ struct CompressionResult {
   double charge_mass = 0;  ///< kg, real mass poured in (standard cup: 40 g)
   double bed_height = 0;   ///< m, die height at first contact
   double wall_s = 0;
+  bool reused = false;  ///< the run had finished before
   std::filesystem::path folder;
 };
 
@@ -107,12 +108,87 @@ struct Bilinear {
 /// Travel and force of the knee of a simulated curve: the knee of best_bilinear.
 [[nodiscard]] materials::CurvePoint fitted_knee(const Curve& curve);
 
+// ---- acceptance ------------------------------------------------------------------------
+/// When a calibrated law is accepted (docs/calibration.md, "Acceptance"): the knee of the
+/// simulated bulk curve and its force at the end of the target's stroke each within 5 % of
+/// the target's, and the loose bulk density within 1 % of the estimate.
+struct Tolerances {
+  double knee = 0.05, end_force = 0.05, bulk_density = 0.01;
+};
+
+/// The knee of a bulk curve as it is read off a plot: where the tangent of its first stage
+/// (a line through the origin fitted up to 10 % of its last force) meets the tangent of its
+/// last stage (a line fitted above 75 % of it). On a bilinear curve it is the corner. On a
+/// simulated curve, which stiffens smoothly, it follows the curve's two ends and not where a
+/// least-squares corner happens to fall. Travel 0 when a stage has fewer than 3 points or
+/// the tangents do not meet at a positive travel.
+[[nodiscard]] materials::CurvePoint tangent_knee(const Curve& curve);
+
+/// The two features of a bulk curve that the acceptance and the fit compare.
+struct CurveFeatures {
+  double knee_travel = 0;  ///< m, the stroke where the curve leaves its first slope (tangent_knee)
+  double end_force = 0;    ///< N, at the target's end of stroke (the curve continued with its last slope)
+};
+
+/// The target's features: its knee (P12 of Table A1, or the tangent knee of a measured
+/// curve) and its force at its own end of stroke.
+[[nodiscard]] CurveFeatures target_features(const materials::Material& material, const std::optional<Curve>& measured);
+
+/// A simulated curve's features, the end force taken at `target`'s last travel.
+[[nodiscard]] CurveFeatures curve_features(const Curve& simulated, const Curve& target);
+
+/// Relative deviations of a simulated curve's features from the target's.
+struct FeatureDeviation {
+  double knee = 0, end_force = 0;  ///< (simulated − target) / target
+  /// What the fit minimises: the RMS of the two deviations.
+  [[nodiscard]] double combined() const;
+  [[nodiscard]] bool within(const Tolerances& t) const;
+};
+[[nodiscard]] FeatureDeviation feature_deviation(const CurveFeatures& simulated, const CurveFeatures& target);
+
+/// The acceptance of a material's law: N packings pressed and the fidelity's cups filled.
+struct CheckResult {
+  Tolerances tolerances;
+  std::vector<Curve> curves;                 ///< one per seed
+  std::vector<FeatureDeviation> deviations;  ///< one per seed
+  MeanSpread knee, end_force;                ///< of the deviations over the seeds
+  MeanSpread rms, floor_at_target_ratio;     ///< of curve_error and the shape floor over the seeds
+  BulkDensityResult bulk;
+  double bulk_deviation = 0;  ///< (mean bulk density − estimate) / estimate
+  [[nodiscard]] bool knee_ok() const;
+  [[nodiscard]] bool end_force_ok() const;
+  [[nodiscard]] bool bulk_density_ok() const;
+  [[nodiscard]] bool accepted() const;
+};
+
+/// Runs the acceptance (compressions at insertion seeds 1..seeds, the bulk density at the
+/// fidelity's seeds) and writes check.json under <out>/<material>/check-<shape>-<fidelity>/.
+[[nodiscard]] CheckResult check(const materials::Material& material, const Context& context, int seeds,
+                                const Tolerances& tolerances = {});
+
 // ---- fit -------------------------------------------------------------------------------
+/// Broyden's method for two misses (knee, end force) in two unknowns: slopes by forward steps
+/// of `step` at the start, then secant updates. Each step is capped at 0.2 (the misses are far
+/// from linear over decades), a step whose evaluation failed (nullopt) is halved, and a step
+/// that lands worse than the best point goes back to it with half the cap (noise). It stops
+/// when both misses are within `tolerance`, the steps fall below 0.002, or after `budget`
+/// evaluations (x0's included), and returns the evaluation with the smallest combined miss.
+struct RootSearch {
+  std::vector<double> x;
+  FeatureDeviation misses;
+  int evaluations = 0;
+  std::string stop_reason;
+};
+using Misses = std::function<std::optional<FeatureDeviation>(const std::vector<double>&)>;
+[[nodiscard]] RootSearch solve_misses(const Misses& misses, std::vector<double> x0, const FeatureDeviation& at_x0,
+                                      int budget, double tolerance, double step);
+
 struct FitResult {
   materials::Material fitted;  ///< the input material with the fitted k11 and F12
-  double error = 0;            ///< curve_error of the best evaluation
-  int simulations = 0;         ///< simulations run by this call (replayed ones not counted)
-  int evaluations = 0;         ///< evaluations of the fit in all (including replayed)
+  FeatureDeviation deviation;  ///< of the best evaluation's knee and end force
+  double error = 0;            ///< curve_error (RMS over the whole curve) of the best evaluation
+  int simulations = 0;         ///< compressions run by this call (re-used ones not counted)
+  int evaluations = 0;         ///< evaluations of the fit in all (including re-used ones)
   std::string stop_reason;
   Curve best_curve;
   materials::CurvePoint knee;           ///< of the best simulated curve
@@ -127,10 +203,17 @@ struct FitOptions {
   /// A1's K12 is the slope ratio of the bulk curve; in a granular bed the contacts pass their
   /// knee at different strokes, so the bulk curve stiffens less than each contact does.
   bool free_ratio = false;
+  /// Packings pressed per evaluation (insertion seeds 1..N): the fit matches their mean, so
+  /// that it does not match one packing's chance (the end force's spread over packings is
+  /// about 4 %).
+  int seeds = 1;
 };
 
-/// Fits k11 and F12 (and the ratio with free_ratio; e fixed) so that the simulated bulk
-/// curve matches the target. Resumes from its journal.
+/// Fits k11 and F12 (e fixed) so that the simulated bulk curve's knee and end force match the
+/// target's: two equations in two unknowns, solved by Broyden's method from finite-difference
+/// slopes. With free_ratio the ratio joins, and NLopt BOBYQA minimises the two misses and the
+/// RMS. An interrupted fit resumes: every compression is re-used from its run folder (and
+/// BOBYQA replays its journal).
 [[nodiscard]] FitResult fit(const materials::Material& material, const Context& context,
                             const FitOptions& options = {});
 

@@ -26,6 +26,9 @@ void apply_setting_flags(conveying::Settings& preset, const std::vector<std::str
       issues.push_back({"--setting", std::move(problem)});
     }
   }
+  if (auto problem = conveying::settings_problem(preset); !problem.empty()) {
+    issues.push_back({"--setting", std::move(problem)});
+  }
 }
 
 CaseOptions::Case CaseOptions::check(std::vector<core::Issue>& issues) const {

@@ -3,6 +3,9 @@
 // (docs/conveying.md, "The stiffness ladder").
 
 #include <fmt/format.h>
+#include <fmt/ranges.h>
+
+#include <algorithm>
 
 #include <memory>
 
@@ -43,8 +46,12 @@ Runner add_converge_command(CLI::App& app) {
   args->add_to(*command, "set (one value each; converge runs one design)");
   command->add_option("--ladder", *ladder_text,
                       "stiffness_scale values, rising, in (0, 1] (default 2.5e-4,1e-3,4e-3,1.6e-2,6.4e-2,0.25,1)");
+  auto continue_from = std::make_shared<double>(0);
+  command->add_option("--continue-from", *continue_from,
+                      "a rung of the ladder: the rungs above it start from its spun-up state instead of filling "
+                      "(continuation in stiffness; default: every rung from scratch)");
 
-  return [args, ladder_text] {
+  return [args, ladder_text, continue_from] {
     std::vector<core::Issue> issues;
     std::vector<double> scales = study::default_ladder();
     if (!ladder_text->empty()) scales = parse_ladder(*ladder_text, issues);
@@ -52,7 +59,14 @@ Runner add_converge_command(CLI::App& app) {
       const auto problems = study::validate_ladder(scales);
       issues.insert(issues.end(), problems.begin(), problems.end());
     }
+    if (*continue_from != 0 && std::find(scales.begin(), scales.end(), *continue_from) == scales.end()) {
+      issues.push_back({"--continue-from", fmt::format("= {}: must be one of the ladder's values ({})",
+                                                       core::format_number(*continue_from), fmt::join(scales, ","))});
+    }
     for (const auto& assignment : args->settings) {
+      if (assignment.starts_with("continue_from=")) {
+        issues.push_back({"--setting", fmt::format("= {}: the ladder continues with --continue-from", assignment)});
+      }
       if (assignment.starts_with("stiffness_scale=")) {
         issues.push_back(
             {"--setting", fmt::format("= {}: the ladder sets stiffness_scale (use --ladder)", assignment)});
@@ -93,7 +107,7 @@ Runner add_converge_command(CLI::App& app) {
     core::install_interrupt_handler();
     study::Ladder ladder;
     try {
-      ladder = study::run_ladder(setup, scales, *backend, say_line);
+      ladder = study::run_ladder(setup, scales, *backend, say_line, *continue_from);
     } catch (const core::Interrupted&) {
       fmt::print(stderr, "\ndesigner: interrupted; finished rungs are kept. Run the same command again to go on.\n");
       return 130;

@@ -50,7 +50,9 @@ constexpr double kSettleTau = 0.03;  ///< s, drag time constant while the pre-fi
 constexpr const char* kSeries = "throughput.txt";
 constexpr const char* kControl = "control.in";
 constexpr const char* kMetrics = "metrics.json";
-constexpr const char* kStopRecord = "stop.txt";  ///< "<samples> <reason>": what the stop rule saw
+constexpr const char* kSpunUp = "spunup.restart";     ///< a fresh run's state after its spin-up
+constexpr const char* kDonorState = "donor.restart";  ///< a continued run's copy of its donor's
+constexpr const char* kStopRecord = "stop.txt";       ///< "<samples> <reason>": what the stop rule saw
 // resume.in of a fresh start: the time axis' counters from zero. templates/checkpoint.in
 // writes the same variables with a checkpoint's values, and designer puts them here to resume.
 constexpr const char* kFreshStart =
@@ -120,7 +122,7 @@ int spinup_steps(const Settings& s, const Stepping& st) {
   return static_cast<int>(padded - static_cast<long>(kPrefillRounds) * settle_steps(st));
 }
 
-// The step at which the time axis starts: after the pre-fill rounds and the spin-up.
+// The step at which a fresh run's time axis starts: after the pre-fill rounds and the spin-up.
 long time_axis_start(const Settings& s, const Stepping& st) {
   return static_cast<long>(kPrefillRounds) * settle_steps(st) + spinup_steps(s, st);
 }
@@ -129,6 +131,35 @@ long time_axis_start(const Settings& s, const Stepping& st) {
 // each end on a sample boundary.
 int sample_steps(double sample_time, double dt_max) {
   return 2 * static_cast<int>(std::ceil(sample_time / dt_max / 2));
+}
+
+Stepping stepping(const Request& r);
+
+// A continued run goes on from its donor's step count after the donor's spin-up. It relaxes
+// for its turns at the fill's step, padded so that its time axis starts on a multiple of its
+// own sample (fix print writes on those).
+struct Relaxation {
+  long from_step = 0;  ///< the donor's step at its spin-up's end
+  long steps = 0;
+};
+Relaxation relaxation(const Request& q) {
+  const Request donor = donor_request(q);
+  const Stepping st = stepping(q);
+  Relaxation out;
+  out.from_step = time_axis_start(donor.settings, stepping(donor));
+  const long wanted = std::lround(q.settings.relax_revolutions * q.settings.samples_per_revolution) *
+                      static_cast<long>(st.fill_chunk_steps);
+  const long end = (out.from_step + wanted + st.chunk_steps - 1) / st.chunk_steps * st.chunk_steps;
+  out.steps = end - out.from_step;
+  return out;
+}
+
+// The step at which the time axis starts: after the pre-fill and spin-up, or after a
+// continued run's relaxation.
+long time_axis_start(const Request& q) {
+  if (!continued(q.settings)) return time_axis_start(q.settings, stepping(q));
+  const Relaxation relax = relaxation(q);
+  return relax.from_step + relax.steps;
 }
 
 Stepping stepping(const Request& r) {
@@ -413,6 +444,8 @@ json settings_json(const Settings& s) {
           {"jam_revolutions", s.jam_revolutions},
           {"spinup_revolutions", s.spinup_revolutions},
           {"spinup_speed_factor", s.spinup_speed_factor},
+          {"continue_from", s.continue_from},
+          {"relax_revolutions", s.relax_revolutions},
           {"max_leak_share", s.max_leak_share},
           {"changed_from_preset", s.changed}};
 }
@@ -733,6 +766,11 @@ const std::vector<SettingField>& setting_fields() {
        0, 1, 1, nullptr, &Settings::below_knee_step},
       {"spinup_revolutions", "turns at the spin-up speed before the time axis; paper: 0", 0, 10, 1,
        &Settings::spinup_revolutions, nullptr},
+      {"continue_from",
+       "start from the spun-up state of the same run at this softer stiffness_scale (0: from scratch); paper: 0", 0, 1,
+       1, &Settings::continue_from, nullptr},
+      {"relax_revolutions", "a continued run's turns at its own stiffness before its time axis; paper: 1", 0.25, 10, 1,
+       &Settings::relax_revolutions, nullptr},
       // The longest run is in the case (its sample count), unlike the rest of the stop rule.
       {"max_revolutions", "the run stops here at the latest; paper: 32 (19.2 s at 100 rpm)", 1, 1000, 1,
        &Settings::max_revolutions, nullptr},
@@ -741,6 +779,38 @@ const std::vector<SettingField>& setting_fields() {
 }
 
 }  // namespace
+
+std::string settings_problem(const Settings& s) {
+  if (s.continue_from > 0 && s.continue_from >= s.stiffness_scale) {
+    return fmt::format("continue_from = {}: must be below the run's stiffness_scale {} (or 0: from scratch)",
+                       format_number(s.continue_from), format_number(s.stiffness_scale));
+  }
+  return {};
+}
+
+bool continued(const Settings& s) {
+  return s.continue_from > 0;
+}
+
+Request donor_request(const Request& q) {
+  Request donor = q;
+  donor.settings.stiffness_scale = q.settings.continue_from;
+  donor.settings.continue_from = 0;
+  donor.settings.relax_revolutions = settings_for(q.settings.fidelity).relax_revolutions;
+  // Its record names its own changes: the stiffness, not the continuation.
+  donor.settings.changed.clear();
+  for (const auto& assignment : q.settings.changed) {
+    if (assignment.starts_with("continue_from=") || assignment.starts_with("relax_revolutions=") ||
+        assignment.starts_with("stiffness_scale=")) {
+      continue;
+    }
+    donor.settings.changed.push_back(assignment);
+  }
+  if (donor.settings.stiffness_scale != settings_for(q.settings.fidelity).stiffness_scale) {
+    donor.settings.changed.push_back("stiffness_scale=" + format_number(donor.settings.stiffness_scale));
+  }
+  return donor;
+}
 
 std::string changed_description(const Settings& settings) {
   return fmt::format("{}", fmt::join(settings.changed, ", "));
@@ -897,8 +967,7 @@ dem::CaseWriter conveying_case(const Request& r, const fs::path& geometry_dir) {
   w.text("integrator", sq ? "nve/superquadric integration_scheme 1" : "nve/sphere", "time integration");
   w.text("surface", sq ? "surface superquadric" : "", "contact detection option of pair and walls");
   // The guard holds on the time axis: the pre-fill places particles into walls and flights.
-  w.text("knee_guard",
-         r.settings.below_knee_step == 1 ? fmt::format("kneeGuardFrom {}", time_axis_start(r.settings, st)) : "",
+  w.text("knee_guard", r.settings.below_knee_step == 1 ? fmt::format("kneeGuardFrom {}", time_axis_start(r)) : "",
          "contact law option: a contact past the knee on the time axis stops the run (the step resolves only k11 "
          "and k22)");
   w.number("xlo", box.lo[0] - margin, "m, box: the meshes' extent and two particle radii");
@@ -962,10 +1031,25 @@ dem::CaseWriter conveying_case(const Request& r, const fs::path& geometry_dir) {
   w.number("spinup_turns", spinup_turns(r.settings), "spin-up: turns of the screw");
   w.number("spinup_period", period / r.settings.spinup_speed_factor, "s, spin-up: one revolution");
   w.number("spinup_steps", spinup_steps(r.settings, st), "spin-up: steps (to a whole number of samples)");
-  w.number("continued", 0, "1: the run starts from continue_restart, another run's state after its spin-up");
-  w.text("continue_restart", "none", "that state's restart file");
-  w.number("relax_turns", 0, "turns at the case's own contact law before the time axis of a continued run");
-  w.number("relax_steps", 0, "their steps");
+  if (continued(r.settings)) {
+    // The donor is named by its case's hash: its restart file is copied in by simulate().
+    const Request donor = donor_request(r);
+    const Relaxation relax = relaxation(r);
+    w.number("continued", 1,
+             fmt::format("the run starts from its donor's state after the spin-up, at stiffness x{}",
+                         format_number(donor.settings.stiffness_scale)));
+    w.text("donor_case", core::content_hash(conveying_case(donor, geometry_dir).fingerprint()),
+           "the donor's run folder (runs/<hash>)");
+    w.text("continue_restart", kDonorState, "the donor's state after its spin-up (its spunup.restart)");
+    w.number("relax_turns", static_cast<double>(relax.steps) * st.fill_dt / period,
+             "turns at the case's own contact law before the time axis");
+    w.number("relax_steps", static_cast<double>(relax.steps), "their steps (to a whole sample of the time axis)");
+  } else {
+    w.number("continued", 0, "1: the run starts from continue_restart, another run's state after its spin-up");
+    w.text("continue_restart", "none", "that state's restart file");
+    w.number("relax_turns", 0, "turns at the case's own contact law before the time axis of a continued run");
+    w.number("relax_steps", 0, "their steps");
+  }
   const FluxZone flux = flux_zone(spec, r_max);
   w.number("flux_zlo", flux.zlo, "m, section flux: from the hopper opening's downstream edge (whole leads)");
   w.number("flux_zhi", flux.zhi, "m, section flux: to just before the outlet");
@@ -1005,6 +1089,10 @@ Result analyse(const fs::path& folder, const Request& q) {
   if (spin.steps > 0) {
     r.spinup_revolutions = spinup_turns(q.settings);
     r.particle_steps += spin.steps * (spin.particles_before + spin.particles_after) / 2;
+  }
+  // A continued run's relaxation, at about its first sample's count.
+  if (continued(q.settings) && !s.inside_n.empty()) {
+    r.particle_steps += static_cast<double>(relaxation(q).steps) * s.inside_n.front();
   }
   r.estimate = steady_part(r.sample_rate, q);
   const auto& e = r.estimate;
@@ -1075,13 +1163,38 @@ Location locate(const Request& q, const Context& c) {
   return where;
 }
 
+// The donor's state after its spin-up, run first (a whole evaluation at its stiffness) when
+// it is missing. Its folder is named in the continued case.
+fs::path donor_state(const Request& q, const Context& c) {
+  const Request donor = donor_request(q);
+  const fs::path state = locate(donor, c).run_folder / kSpunUp;
+  if (fs::exists(state)) return state;
+  if (c.say) {
+    c.say(fmt::format("continued from stiffness x{}: running that evaluation first",
+                      format_number(donor.settings.stiffness_scale)));
+  }
+  const Result ran = simulate(donor, c);
+  if (!fs::exists(state)) {
+    throw core::DesignError(fmt::format("the donor run {} ({}) left no {}: {}", ran.folder.string(),
+                                        status_name(ran.status), kSpunUp, ran.reason));
+  }
+  return state;
+}
+
 Result simulate(const Request& q, const Context& c) {
+  if (const auto problem = settings_problem(q.settings); !problem.empty()) throw core::InputError("--setting", problem);
   const auto start = std::chrono::steady_clock::now();
   const auto spec = simulated_design(q.design, q.settings);
   const fs::path geometry_dir = meshes_for(spec, c);
-  const dem::CaseWriter writer = conveying_case(q, geometry_dir);
+  dem::CaseWriter writer = conveying_case(q, geometry_dir);
   const std::string hash = core::content_hash(writer.fingerprint());
   const fs::path folder = c.out / "runs" / hash;
+  std::string donor_hash;
+  if (continued(q.settings)) {
+    donor_hash = locate(donor_request(q), c).run_folder.filename().string();
+    // A finished continued run needs no donor any more.
+    if (!fs::exists(folder / kMetrics)) writer.state(kDonorState, donor_state(q, c));
+  }
 
   dem::RunOptions run = c.run;
   // The step the engine reached, from its newest thermo line (it starts with the step): the
@@ -1091,8 +1204,7 @@ Result simulate(const Request& q, const Context& c) {
     if (!line.empty()) step_reached = std::strtol(line.c_str(), nullptr, 10);
     if (outer) outer(elapsed, line);
   };
-  const Stepping steps = stepping(q);
-  const long fill_steps = time_axis_start(q.settings, steps);
+  const long fill_steps = time_axis_start(q);
   bool stop_requested = false;
   double last_report = -1e9;
   run.on_resume = rewind_to_checkpoint;
@@ -1115,6 +1227,11 @@ Result simulate(const Request& q, const Context& c) {
       last_report = elapsed;
       const Result now = analyse(work_dir, q);
       if (now.sample_time.empty()) {  // no samples before the time axis starts
+        if (continued(q.settings)) {
+          c.say(fmt::format("  {:5.0f} s: relaxing after the step up from stiffness x{}, step {} of {}", elapsed,
+                            format_number(q.settings.continue_from), std::min(step_reached, fill_steps), fill_steps));
+          return;
+        }
         const std::string spinup = spinup_description(q.settings);
         c.say(fmt::format("  {:5.0f} s: filling the channel, step {} of {} (pre-fill{})", elapsed,
                           std::min(step_reached, fill_steps), fill_steps, spinup.empty() ? "" : ", then " + spinup));
@@ -1185,6 +1302,15 @@ Result simulate(const Request& q, const Context& c) {
         {"design", core::content_hash(spec_text(q.design))}}},
       {"geometry", geometry_dir.string()},
       {"simulated_section", spec_text(spec)}};
+  // The path a continued run took: its donor and the step up.
+  if (continued(q.settings)) {
+    const Relaxation relax = relaxation(q);
+    provenance["continued_from"] = {
+        {"case", donor_hash},
+        {"stiffness_scale", q.settings.continue_from},
+        {"relax_steps", relax.steps},
+        {"relax_revolutions", static_cast<double>(relax.steps) * stepping(q).fill_dt / revolution_period(q.rpm)}};
+  }
   // The stretches of engine time the run took: more than one when it went on from checkpoints.
   for (const auto& segment : ran.segments) {
     provenance["segments"].push_back({{"from_checkpoint", segment.from_checkpoint},
@@ -1199,6 +1325,9 @@ Result simulate(const Request& q, const Context& c) {
   json metrics = metrics_json(r, q);
   if (const auto diagnostics = diagnose(r.folder, q)) metrics["diagnostics"] = diagnostics_json(*diagnostics);
   core::write_file_atomic(r.folder / kMetrics, metrics.dump(2) + "\n");
+  // The donor's state is the donor's own; the finished run does not need its copy.
+  std::error_code ignored;
+  fs::remove(r.folder / kDonorState, ignored);
   return r;
 }
 

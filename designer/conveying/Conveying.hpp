@@ -35,6 +35,12 @@ struct Settings {
   /// contact that passes the knee stops the run (the engine's kneeGuard); 0: the law's
   /// stiffest spring (k21). At stiff rungs the knee force is far above the feed zone's forces.
   int below_knee_step = 0;
+  /// Continuation in stiffness (docs/conveying.md): > 0 starts the run from the state after
+  /// the spin-up of the same run at this softer stiffness_scale (its donor), instead of
+  /// filling and spinning up at this one; 0 runs from scratch.
+  double continue_from = 0;
+  /// A continued run's turns at its own stiffness before its time axis starts.
+  double relax_revolutions = 1;
   int samples_per_revolution = 4;
   double min_revolutions = 4;   ///< never stop before
   double max_revolutions = 32;  ///< stop here at the latest (the paper: 32 = 19.2 s at 100 rpm)
@@ -63,6 +69,13 @@ struct Settings {
 /// so a changed run never re-uses a run folder of the preset. Returns what is wrong (the
 /// names or the range allowed), or an empty string.
 [[nodiscard]] std::string apply_setting(Settings& settings, const std::string& assignment);
+
+/// What is wrong with a combination of settings (each one in its range), or an empty string:
+/// a continuation must start from a softer stiffness than the run's own.
+[[nodiscard]] std::string settings_problem(const Settings& settings);
+
+/// Whether a run at these settings goes on from a donor's state.
+[[nodiscard]] bool continued(const Settings& settings);
 
 /// The settings changed from the preset, "a=1, b=paper"; empty when none were.
 [[nodiscard]] std::string changed_description(const Settings& settings);
@@ -96,6 +109,10 @@ struct Request {
   double rpm = 100;
   int seed = 1;
 };
+
+/// The run a continued request starts from: the same request at the donor's stiffness, from
+/// scratch.
+[[nodiscard]] Request donor_request(const Request& request);
 
 /// Where and how evaluations run.
 struct Context {

@@ -55,11 +55,17 @@ CaseWriter& CaseWriter::file(const std::string& file_name, const fs::path& sourc
   return *this;
 }
 
+CaseWriter& CaseWriter::state(const std::string& file_name, const fs::path& source) {
+  states_.emplace_back(file_name, source);
+  return *this;
+}
+
 std::string CaseWriter::fingerprint() const {
   std::string out = "engine sources " + engine_source_hash() + "\n" + template_name_ + "\n" + template_text_;
   for (const auto& line : vars_) out += line + "\n";
   for (const auto& [name, content] : blocks_) out += name + "\n" + content;
   for (const auto& [name, source] : files_) out += name + "\n" + core::read_text_file(source, "case input file");
+  for (const auto& [name, source] : states_) out += "state " + name + "\n";
   return out;
 }
 
@@ -70,6 +76,7 @@ void CaseWriter::write(const fs::path& dir) const {
   core::write_file_atomic(dir / "vars.in", vars);
   for (const auto& [name, content] : blocks_) core::write_file_atomic(dir / name, content);
   for (const auto& [name, source] : files_) fs::copy_file(source, dir / name, fs::copy_options::overwrite_existing);
+  for (const auto& [name, source] : states_) fs::copy_file(source, dir / name, fs::copy_options::overwrite_existing);
   core::write_file_atomic(dir / template_name_, template_text_);
 }
 

@@ -26,6 +26,10 @@ class CaseWriter {
   CaseWriter& block(const std::string& file_name, std::string content);
   /// Any other input file (meshes), copied into the case.
   CaseWriter& file(const std::string& file_name, const std::filesystem::path& source);
+  /// A binary state the case starts from (another run's restart file), copied into the case.
+  /// Only its name enters the fingerprint: the case names that run by its hash instead, since
+  /// a restart file's bytes differ between machines for the same run.
+  CaseWriter& state(const std::string& file_name, const std::filesystem::path& source);
 
   /// Everything that determines the run, as one text: the template, vars and blocks (and
   /// the names of copied files with their contents). Its hash names cached runs.
@@ -42,6 +46,7 @@ class CaseWriter {
   std::vector<std::string> vars_;
   std::vector<std::pair<std::string, std::string>> blocks_;
   std::vector<std::pair<std::string, std::filesystem::path>> files_;
+  std::vector<std::pair<std::string, std::filesystem::path>> states_;
 };
 
 /// The folder of LIGGGHTS templates: $DESIGNER_TEMPLATES, else the repository's templates/.

@@ -32,7 +32,7 @@ nlopt::algorithm to_nlopt(Algorithm algorithm) {
   return nlopt::LN_BOBYQA;
 }
 
-std::vector<Evaluation> read_journal(const std::filesystem::path& path) {
+std::vector<Evaluation> read_journal(const std::filesystem::path& path, const std::string& objective_name) {
   std::vector<Evaluation> out;
   std::ifstream in(path);
   std::string line;
@@ -40,6 +40,7 @@ std::vector<Evaluation> read_journal(const std::filesystem::path& path) {
     const auto j = json::parse(line, nullptr, false);
     // A line cut short by a kill is not an evaluation: it is simply done again.
     if (j.is_discarded() || !j.contains("x") || !j.contains("f")) continue;
+    if (j.value("objective", std::string()) != objective_name) continue;
     Evaluation e;
     e.x = j.at("x").get<std::vector<double>>();
     e.f = j.at("f").get<double>();
@@ -56,6 +57,7 @@ void append_journal(const std::filesystem::path& path, const Problem& problem, c
   json named = json::object();
   for (size_t i = 0; i < problem.names.size() && i < e.x.size(); ++i) named[problem.names[i]] = e.x[i];
   j["variables"] = named;
+  if (!problem.objective_name.empty()) j["objective"] = problem.objective_name;
   // A line cut short by a kill must not swallow this one: start on a fresh line.
   bool cut = false;
   {
@@ -158,7 +160,7 @@ Result minimize(const Objective& objective, const Problem& problem, const std::f
     throw std::invalid_argument("minimize: x0, lower and upper must have the same, non-zero size");
   }
   State state{&objective, &problem, journal, {}, 0, {}, nullptr};
-  if (!journal.empty()) state.replay = read_journal(journal);
+  if (!journal.empty()) state.replay = read_journal(journal, problem.objective_name);
 
   nlopt::opt opt(to_nlopt(problem.algorithm), n);
   opt.set_lower_bounds(problem.lower);

@@ -30,6 +30,9 @@ struct Problem {
   double ftol_abs = 0;            ///< 0 = off
   double stop_value = -1e300;     ///< stop once f <= this (a good-enough fit)
   double failure_penalty = 1e6;   ///< objective of an evaluation that failed
+  /// Names what the objective measures. The journal replays only evaluations of the same
+  /// name, so a changed objective never reuses the values of an old one.
+  std::string objective_name;
 };
 
 /// One evaluation: the point, the value (penalty if it failed) and a note (e.g. run folder).

@@ -29,16 +29,32 @@ std::string scale_label(double scale) {
 }
 
 // The folder of one design's ladder: named by the hash of the design as the study file says it.
-fs::path ladder_folder(const SweepSetup& s) {
+// One folder per design and way of running it. The design alone names a ladder of spheres
+// at `fast`, 100 rpm, seed 1 and the preset's settings; anything else is added to the name.
+fs::path ladder_folder(const SweepSetup& s, double continue_from) {
   params::Study design = s.study;
   design.sweep.clear();
-  return s.out / "converge" / core::content_hash(params::dump_study(design)).substr(0, 12);
+  std::string key = params::dump_study(design);
+  std::string extras;
+  if (s.shape != materials::Shape::sphere) extras += fmt::format("shape {}\n", materials::shape_name(s.shape));
+  if (s.fidelity != params::Fidelity::fast) extras += fmt::format("fidelity {}\n", params::fidelity_name(s.fidelity));
+  if (s.rpm != 100) extras += fmt::format("rpm {}\n", core::format_number(s.rpm));
+  if (s.seed != 1) extras += fmt::format("seed {}\n", s.seed);
+  for (const auto& setting : s.settings) extras += fmt::format("setting {}\n", setting);
+  if (continue_from > 0) extras += fmt::format("continue_from {}\n", core::format_number(continue_from));
+  if (!extras.empty()) key += "\n" + extras;
+  return s.out / "converge" / core::content_hash(key).substr(0, 12);
 }
 
-Rung plan_rung(const SweepSetup& base, double scale, const fs::path& folder) {
+Rung plan_rung(const SweepSetup& base, double scale, const fs::path& folder, double continue_from) {
   SweepSetup s = base;
   s.study.sweep.clear();
   s.settings.push_back(fmt::format("{}={}", kSetting, scale_label(scale)));
+  // Rungs above the donor's stiffness go on from its state; the donor's own rung and those
+  // below it run from scratch.
+  if (continue_from > 0 && scale > continue_from) {
+    s.settings.push_back(fmt::format("continue_from={}", core::format_number(continue_from)));
+  }
   Rung rung;
   rung.scale = scale;
   rung.plan = plan_header(s);
@@ -217,14 +233,15 @@ Verdict ladder_verdict(const std::vector<Rung>& rungs) {
   return v;
 }
 
-Ladder run_ladder(const SweepSetup& setup, const std::vector<double>& scales, jobs::Backend& backend, const Say& say) {
+Ladder run_ladder(const SweepSetup& setup, const std::vector<double>& scales, jobs::Backend& backend, const Say& say,
+                  double continue_from) {
   Ladder ladder;
-  ladder.folder = ladder_folder(setup);
+  ladder.folder = ladder_folder(setup, continue_from);
   fs::create_directories(ladder.folder);
   params::Study design = setup.study;
   design.sweep.clear();
   core::write_file_atomic(ladder.folder / "design.toml", params::dump_study(design));
-  for (double scale : scales) ladder.rungs.push_back(plan_rung(setup, scale, ladder.folder));
+  for (double scale : scales) ladder.rungs.push_back(plan_rung(setup, scale, ladder.folder, continue_from));
   for (auto& rung : ladder.rungs) {
     if (core::interrupted()) throw core::Interrupted{};
     read_rung(rung);

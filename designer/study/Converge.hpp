@@ -51,7 +51,9 @@ struct Ladder {
 
 /// Plans every rung (meshes built once), runs what is unfinished, rung by rung from the
 /// cheapest, and writes the ladder's files. `setup.settings` must not set stiffness_scale.
-Ladder run_ladder(const SweepSetup& setup, const std::vector<double>& scales, jobs::Backend& backend, const Say& say);
+/// continue_from > 0: the rungs above that stiffness continue from its spun-up state.
+Ladder run_ladder(const SweepSetup& setup, const std::vector<double>& scales, jobs::Backend& backend, const Say& say,
+                  double continue_from = 0);
 
 /// The ladder's table as CSV: one row per rung and material.
 [[nodiscard]] std::string ladder_csv(const Ladder& ladder);

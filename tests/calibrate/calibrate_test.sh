@@ -68,8 +68,30 @@ fitted=$out/pe-hd-virgin/fit-sphere-smoke/pe-hd-virgin.toml
 "$designer" calibrate fit --material pe-hd-virgin --fidelity smoke --out "$out" > "$work/refit.txt" 2>&1
 grep -q "(0 run now)" "$work/refit.txt" && pass "a repeated fit re-uses every finished simulation" ||
   { fail "refit re-runs"; cat "$work/refit.txt"; }
-[[ $(grep -c . "$out/pe-hd-virgin/fit-sphere-smoke/journal.jsonl") -ge 3 ]] && pass "the fit journal records evaluations" ||
-  fail "fit journal"
+python3 -c "import json,sys; f=json.load(open(sys.argv[1])); sys.exit(not (f['evaluations'] >= 3 and 'Broyden' in f['objective']))" \
+  "$out/pe-hd-virgin/fit-sphere-smoke/fit.json" && pass "fit.json records the search and its evaluations" ||
+  { fail "fit.json"; cat "$out/pe-hd-virgin/fit-sphere-smoke/fit.json"; }
+
+# The fit reports the acceptance's two curve features.
+grep -qE "^  knee [-+][0-9.]+ %, end force [-+][0-9.]+ % \(acceptance: within 5 % each\)" "$work/fit.txt" &&
+  pass "the fit reports the knee's and the end force's misses" || { fail "fit acceptance line"; cat "$work/fit.txt"; }
+
+# --- acceptance -------------------------------------------------------------------------
+# Two packings (re-used from above) and the smoke cups; exit 0 accepted, 1 refused, and the
+# verdict agrees with the three criteria it prints.
+"$designer" calibrate check --material pe-hd-virgin --fidelity smoke --seeds 2 --out "$out" > "$work/check.txt" 2>&1
+status=$?
+json=$out/pe-hd-virgin/check-sphere-smoke/check.json
+fails=$(grep -cE "^  (knee|end force|bulk density) .*: FAIL$" "$work/check.txt")
+passes=$(grep -cE "^  (knee|end force|bulk density) .*: pass$" "$work/check.txt")
+if [[ -s "$json" && $((fails + passes)) -eq 3 ]] &&
+  { { [[ $fails -eq 0 && $status -eq 0 ]] && grep -q '"accepted": true' "$json"; } ||
+    { [[ $fails -gt 0 && $status -eq 1 ]] && grep -q '"accepted": false' "$json" && grep -q "^not accepted" "$work/check.txt"; }; } &&
+  grep -q "re-used" "$work/check.txt" && grep -q "beside them: RMS over the whole curve" "$work/check.txt"; then
+  pass "check prints three verdicts, exits by them (exit $status) and writes check.json"
+else
+  fail "check (exit $status, $passes pass, $fails FAIL)"; cat "$work/check.txt"
+fi
 
 # --- bad input: exit 2, nothing run ---------------------------------------------------
 "$designer" calibrate compression --material pe-hd-virgin --fidelity fine --shape cube --seeds 0 --out "$work/bad" > "$work/bad.txt" 2>&1

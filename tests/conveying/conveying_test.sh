@@ -160,6 +160,29 @@ status=$?
   pass "checkpoints of another case are refused by name and the run starts over" ||
   { fail "foreign checkpoint (exit $status)"; cat "$work/foreign.txt"; }
 
+# --- continuation in stiffness ------------------------------------------------------------
+# 4 x the smoke stiffness, started from the first run's state after its spin-up (the donor,
+# re-used from $out): it relaxes, measures, names its donor, and keeps no copy of its state.
+"$designer" "${args[@]}" --setting stiffness_scale=4e-5 --setting continue_from=1e-5 > "$work/continued.txt" 2>&1
+status=$?
+continued=$(grep -o "^run [^ ]*" "$work/continued.txt" | tail -1 | cut -c5-)
+donor=$(basename "$folder")
+if [[ $status -eq 0 && -s "$continued/metrics.json" && "$continued" != "$folder" ]] &&
+  grep -q "relaxing after the step up from stiffness x1e-05" "$work/continued.txt" &&
+  ! grep -q "running that evaluation first" "$work/continued.txt" &&
+  grep -q "^variable donor_case       string $donor " "$continued/vars.in" &&
+  python3 -c "import json,sys; c=json.load(open(sys.argv[1]))['continued_from']; sys.exit(not (c['case'] == sys.argv[2] and c['stiffness_scale'] == 1e-5 and c['relax_steps'] > 0))" \
+    "$continued/provenance.json" "$donor" &&
+  [[ ! -e "$continued/donor.restart" && -s "$folder/spunup.restart" ]]; then
+  pass "a continued run starts from its donor's spun-up state, names it in its case and provenance, and finishes"
+else
+  fail "continued run (exit $status)"; cat "$work/continued.txt"
+fi
+"$designer" "${args[@]/$out/$work/bad}" --setting continue_from=1e-5 > "$work/bad6.txt" 2>&1
+[[ $? -eq 2 ]] && grep -q -- "continue_from = 1e-05: must be below the run's stiffness_scale 1e-05" "$work/bad6.txt" &&
+  [[ ! -e "$work/bad" ]] && pass "a donor no softer than the run exits 2, named" ||
+  { fail "continue_from at the run's own stiffness"; cat "$work/bad6.txt"; }
+
 # --- bad input: exit 2, parameter named, nothing written ---------------------------------
 "$designer" simulate --material pe-hd-virgin --rpm 1000 --fidelity quick --out "$work/bad" > "$work/bad.txt" 2>&1
 [[ $? -eq 2 ]] && grep -q -- "--rpm = 1000: must be in 10..300 1/min" "$work/bad.txt" &&

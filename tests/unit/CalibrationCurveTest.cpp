@@ -3,6 +3,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 
@@ -82,6 +83,92 @@ TEST(CalibrationCurve, ACurvedBulkCurveCannotMatchABilinearTargetBetterThanItsFl
   // The target is one of the bilinear curves of the held ratio: its error is not below the floor.
   EXPECT_GE(curve_error(curved, t), held.floor - 1e-9);
   EXPECT_NEAR(curve_error(curved, curve_of(free)), free.floor, 1e-12);
+}
+
+TEST(CalibrationCurve, TheTangentKneeIsTheCornerOfABilinearCurveAndFollowsASmoothOne) {
+  const auto m = pe_virgin();
+  const auto knee = tangent_knee(target_curve(m, 20e3, 41));
+  EXPECT_NEAR(knee.travel, 11.04e-3, 1e-9);
+  EXPECT_NEAR(knee.force, 6182, 1e-6);
+  // F = a·x + b·x³ up to 20 kN: the tangents meet later when the cubic stiffens later
+  // (smaller b).
+  const auto smooth = [](double b) {
+    Curve c;
+    for (int i = 0; i <= 400; ++i) {
+      const double x = 20e-3 * i / 400;
+      const double f = 3e5 * x + b * x * x * x;
+      if (f > 20e3) break;
+      c.travel.push_back(x);
+      c.force.push_back(f);
+    }
+    return c;
+  };
+  const auto early = tangent_knee(smooth(6e9)), late = tangent_knee(smooth(3e9));
+  EXPECT_GT(early.travel, 0);
+  EXPECT_GT(late.travel, early.travel);
+  // Its first slope: a, plus what the cubic adds below 10 % of the last force.
+  EXPECT_GT(early.force / early.travel, 3e5);
+  EXPECT_LT(early.force / early.travel, 4e5);
+  // Too few points for a stage: no knee.
+  EXPECT_DOUBLE_EQ(tangent_knee(Curve{{0, 1e-3}, {0, 100}}).travel, 0);
+}
+
+TEST(CalibrationCurve, AcceptanceComparesTheKneeAndTheEndForceWithTheTargets) {
+  const auto m = pe_virgin();
+  const auto t = target_curve(m, 20e3, 201);
+  const auto goal = target_features(m, std::nullopt);
+  EXPECT_DOUBLE_EQ(goal.knee_travel, 11.04e-3);
+  EXPECT_NEAR(goal.end_force, 20e3, 1e-6);
+  const auto same = feature_deviation(curve_features(t, t), goal);
+  EXPECT_NEAR(same.knee, 0, 1e-9);
+  EXPECT_NEAR(same.end_force, 0, 1e-9);
+  EXPECT_TRUE(same.within({}));
+  // The knee 10 % later at the same slopes: the knee misses by +10 % and the end force falls short.
+  auto later = m;
+  later.p12 = {1.1 * m.p12.travel, 1.1 * m.p12.force};
+  later.p3 = {m.p3.travel + 0.1 * m.p12.travel, m.p3.force + 0.1 * m.p12.force};
+  const auto d = feature_deviation(curve_features(target_curve(later, 20e3, 201), t), goal);
+  EXPECT_NEAR(d.knee, 0.10, 1e-6);
+  EXPECT_LT(d.end_force, -0.05);
+  EXPECT_FALSE(d.within({}));
+  // Every force 4 % high: the knee is where it was, the end force passes, a 3 % tolerance refuses it.
+  auto stronger = t;
+  for (auto& f : stronger.force) f *= 1.04;
+  const auto s = feature_deviation(curve_features(stronger, t), goal);
+  EXPECT_NEAR(s.knee, 0, 1e-9);
+  EXPECT_NEAR(s.end_force, 0.04, 1e-9);
+  EXPECT_TRUE(s.within({}));
+  EXPECT_FALSE(s.within({.knee = 0.05, .end_force = 0.03}));
+  EXPECT_NEAR(s.combined(), std::sqrt(0.5 * (s.knee * s.knee + 0.04 * 0.04)), 1e-12);
+}
+
+TEST(CalibrationCurve, BroydenFindsTheLawWhereBothMissesVanish) {
+  // Misses that are linear in the unknowns and coupled like the bulk curve's: k11 raises the
+  // end force and lowers the knee, δ12 lowers the end force and raises the knee.
+  const std::vector<double> root = {5.2, -3.4};
+  int calls = 0;
+  const Misses linear = [&](const std::vector<double>& x) -> std::optional<FeatureDeviation> {
+    ++calls;
+    const double u = x[0] - root[0], v = x[1] - root[1];
+    return FeatureDeviation{-1.1 * u + 0.3 * v, 2.0 * u - 2.6 * v};
+  };
+  const std::vector<double> x0 = {5.25, -3.38};
+  const auto found = solve_misses(linear, x0, *linear(x0), 20, 0.001, 0.05);
+  EXPECT_NEAR(found.x[0], root[0], 2e-3);
+  EXPECT_NEAR(found.x[1], root[1], 2e-3);
+  EXPECT_NE(found.stop_reason.find("within"), std::string::npos) << found.stop_reason;
+  EXPECT_LE(found.evaluations, 5);      // x0, two slopes, one exact step (and one to confirm)
+  EXPECT_EQ(found.evaluations, calls);  // x0 counts as one
+  // A failing region: every point with x[0] > 5.27 fails; the search halves its steps and
+  // still ends at the root's side.
+  const Misses failing = [&](const std::vector<double>& x) -> std::optional<FeatureDeviation> {
+    if (x[0] > 5.27) return std::nullopt;
+    return linear(x);
+  };
+  const std::vector<double> far = {5.0, -3.6};
+  const auto halved = solve_misses(failing, far, *failing(far), 30, 0.001, 0.05);
+  EXPECT_NEAR(halved.x[0], root[0], 5e-3);
+  EXPECT_NEAR(halved.x[1], root[1], 5e-3);
 }
 
 TEST(CalibrationCurve, MeasuredCurveFromCsvAndItsErrors) {

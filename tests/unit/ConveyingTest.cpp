@@ -11,9 +11,11 @@
 #include <filesystem>
 #include <fstream>
 #include <random>
+#include <sstream>
 
 #include "designer/conveying/Conveying.hpp"
 #include "designer/core/Error.hpp"
+#include "designer/core/Hash.hpp"
 #include "designer/dem/Case.hpp"
 #include "designer/dem/Engine.hpp"
 #include "designer/params/FeedZoneSpec.hpp"
@@ -107,6 +109,65 @@ TEST(Conveying, EveryInputChangesTheCaseHash) {
   EXPECT_EQ(engine.size(), 16u);
   EXPECT_EQ(engine.find_first_not_of("0123456789abcdef"), std::string::npos) << engine;
   EXPECT_NE(a.find("engine sources " + engine + "\n"), std::string::npos);
+  fs::remove_all(dir);
+}
+
+TEST(Conveying, AContinuedCaseNamesItsDonorAndRelaxesToAWholeSample) {
+  const fs::path dir = temp_dir("continued");
+  const fs::path geometry = fake_geometry(dir);
+  auto stiff = smoke_request();
+  ASSERT_TRUE(apply_setting(stiff.settings, "stiffness_scale=4e-5").empty());
+  auto continued_run = stiff;
+  ASSERT_TRUE(apply_setting(continued_run.settings, "continue_from=1e-5").empty());
+  EXPECT_TRUE(settings_problem(continued_run.settings).empty());
+  // The donor is the smoke preset's own run, from scratch.
+  const Request donor = donor_request(continued_run);
+  EXPECT_EQ(conveying_case(donor, geometry).fingerprint(), conveying_case(smoke_request(), geometry).fingerprint());
+  dem::CaseWriter w = conveying_case(continued_run, geometry);
+  const std::string donor_hash = core::content_hash(conveying_case(smoke_request(), geometry).fingerprint());
+  const std::string before = w.fingerprint();
+  EXPECT_NE(before, conveying_case(stiff, geometry).fingerprint());
+  EXPECT_NE(before.find("donor_case       string " + donor_hash), std::string::npos);
+  // The donor's restart file is copied in, but its bytes do not name the case.
+  write(dir / "spunup.restart", "bytes of one machine");
+  w.state("donor.restart", dir / "spunup.restart");
+  EXPECT_EQ(w.fingerprint(), before + "state donor.restart\n");
+  w.write(dir / "case");
+  EXPECT_EQ(read(dir / "case" / "donor.restart"), "bytes of one machine");
+  const std::string vars = read(dir / "case" / "vars.in");
+  EXPECT_NE(vars.find("variable continued        equal 1 "), std::string::npos) << vars;
+  // The relaxation ends on a whole sample of the time axis: the donor's steps plus the
+  // relaxation's are a multiple of the sample's steps.
+  // The first number after `variable <name> <style>` in a vars.in text.
+  const auto number = [](const std::string& text, const std::string& name) {
+    std::istringstream line(text.substr(text.find("variable " + name + " ")));
+    std::string word, style;
+    double value = 0;
+    line >> word >> word >> style >> value;
+    return value;
+  };
+  conveying_case(donor, geometry).write(dir / "donor");
+  const std::string donor_vars = read(dir / "donor" / "vars.in");
+  std::istringstream seeds(donor_vars.substr(donor_vars.find("variable prefill_seed ")));
+  std::string seeds_line;
+  std::getline(seeds, seeds_line);
+  const auto hash_at = seeds_line.find('#');
+  std::istringstream seed_words(seeds_line.substr(0, hash_at));
+  int rounds = -3;  // "variable prefill_seed index" and then one seed per round
+  for (std::string word; seed_words >> word;) ++rounds;
+  ASSERT_GT(rounds, 0) << seeds_line;
+  const double donor_end = rounds * number(donor_vars, "settle_steps") + number(donor_vars, "spinup_steps");
+  const double chunk = number(vars, "chunk_steps");
+  const double relax = number(vars, "relax_steps");
+  EXPECT_GT(relax, 0);
+  EXPECT_DOUBLE_EQ(std::fmod(donor_end + relax, chunk), 0.0);
+  EXPECT_GE(number(vars, "relax_turns"), 1.0);
+  // A donor no softer than the run itself is refused, by name.
+  auto wrong = stiff;
+  ASSERT_TRUE(apply_setting(wrong.settings, "continue_from=4e-5").empty());
+  EXPECT_NE(settings_problem(wrong.settings).find("continue_from = 4e-05: must be below the run's stiffness_scale"),
+            std::string::npos)
+      << settings_problem(wrong.settings);
   fs::remove_all(dir);
 }
 

@@ -111,6 +111,36 @@ TEST(Optimize, ResumedRunReplaysTheJournalAndFollowsTheSamePath) {
   fs::remove(journal);
 }
 
+TEST(Optimize, AJournalOfAnotherObjectiveIsNotReplayed) {
+  const fs::path journal =
+      fs::temp_directory_path() / ("designer-journal-objective-" + std::to_string(::getpid()) + ".jsonl");
+  fs::remove(journal);
+  auto p = quadratic_problem(Algorithm::bobyqa);
+  p.objective_name = "old objective";
+  (void)minimize(bowl, p, journal);
+  // Same problem, same points, another objective: every evaluation is run again.
+  p.objective_name = "new objective";
+  int calls = 0;
+  const auto r = minimize(
+      [&](const std::vector<double>& x) {
+        ++calls;
+        return bowl(x);
+      },
+      p, journal);
+  EXPECT_EQ(calls, static_cast<int>(r.trace.size()));
+  for (const auto& e : r.trace) EXPECT_FALSE(e.replayed);
+  // Under its own name it replays.
+  calls = 0;
+  (void)minimize(
+      [&](const std::vector<double>& x) {
+        ++calls;
+        return bowl(x);
+      },
+      p, journal);
+  EXPECT_EQ(calls, 0);
+  fs::remove(journal);
+}
+
 TEST(Optimize, AlgorithmNamesRoundTrip) {
   for (auto a : {Algorithm::bobyqa, Algorithm::cobyla, Algorithm::sbplx, Algorithm::neldermead, Algorithm::direct_l}) {
     EXPECT_EQ(parse_algorithm(algorithm_name(a)), a);
