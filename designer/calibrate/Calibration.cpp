@@ -787,8 +787,10 @@ FitResult fit(const Material& material, const Context& c, const FitOptions& opti
                                           options.free_ratio ? " --free-ratio" : "",
                                           options.seeds > 1 ? fmt::format(" --seeds {}", options.seeds) : "");
   const std::string provenance = fmt::format(
-      "calibrated: `{}` on {} (knee {:+.1f} %, end force {:+.1f} %, bulk-curve RMS {:.1f} %, {} simulations)", command,
-      today(), 100 * result.deviation.knee, 100 * result.deviation.end_force, 100 * result.error, result.evaluations);
+      "calibrated: `{}` on {} (knee {:+.1f} %, end force {:+.1f} %, bulk-curve RMS {:.1f} %, {} evaluations of {} "
+      "packing{})",
+      command, today(), 100 * result.deviation.knee, 100 * result.deviation.end_force, 100 * result.error,
+      result.evaluations, options.seeds, options.seeds == 1 ? "" : "s");
   result.fitted.provenance["contact.particle.k11_n_per_m"] = provenance;
   result.fitted.provenance["contact.particle.f12_n"] = provenance;
   if (options.free_ratio) result.fitted.provenance["contact.particle.ratio"] = provenance;

@@ -162,6 +162,107 @@ std::string tag(const calibrate::Context& c) {
   return fmt::format("{}-{}", materials::shape_name(c.shape), params::fidelity_name(c.settings.fidelity));
 }
 
+void run_bulk_density(const materials::Material& material, const calibrate::Context& context) {
+  const auto r = calibrate::bulk_density(material, context);
+  std::string seeds;
+  for (double rho : r.per_seed) seeds += fmt::format("{}{:.4f}", seeds.empty() ? "" : ", ", rho / 1e3);
+  fmt::print(
+      "bulk density of {} ({}): {:.4f} g/cm3 +- {:.4f} (sd over {} seeds: {}); estimate {:.2f} g/cm3 "
+      "({:+.1f} %)\n",
+      material.name, tag(context), r.mean / 1e3, r.spread / 1e3, r.per_seed.size(), seeds,
+      material.bulk_density_estimate / 1e3, 100 * (r.mean / material.bulk_density_estimate - 1));
+}
+
+void run_compression(const materials::Material& material, const calibrate::Context& context, int seeds) {
+  const auto target = calibrate::target_curve(material);
+  const double target_ratio = calibrate::target_slope_ratio(material, std::nullopt);
+  std::vector<calibrate::Curve> curves;
+  std::vector<double> errors, floors;
+  for (int seed = 1; seed <= seeds; ++seed) {
+    const auto r = calibrate::compression(material, context, seed);
+    const auto free = calibrate::best_bilinear(r.curve);
+    const auto held = calibrate::best_bilinear(r.curve, target_ratio);
+    curves.push_back(r.curve);
+    errors.push_back(calibrate::curve_error(r.curve, target));
+    const auto d = calibrate::feature_deviation(calibrate::curve_features(r.curve, target),
+                                                calibrate::target_features(material, std::nullopt));
+    fmt::print(
+        "compression of {} ({}{}): {:.1f} g in the cup, bed {:.1f} mm, {:.0f} N at {:.2f} mm travel; knee "
+        "{:.2f} mm / {:.0f} N ({:+.1f} %), end force {:+.1f} %; error vs target {:.1f} % RMS\n",
+        material.name, tag(context), seeds > 1 ? fmt::format(", seed {}", seed) : "", r.charge_mass * 1e3,
+        r.bed_height * 1e3, r.curve.force.back(), r.curve.travel.back() * 1e3, free.knee.travel * 1e3, free.knee.force,
+        100 * d.knee, 100 * d.end_force, 100 * errors.back());
+    floors.push_back(held.floor);
+    print_shape(free, held, target_ratio, seeds > 1 ? "  " : "");
+  }
+  if (seeds > 1) {
+    const auto [e_mean, e_sd] = calibrate::mean_and_spread(errors);
+    const auto [f_mean, f_sd] = calibrate::mean_and_spread(floors);
+    fmt::print(
+        "over {} seeds: error vs target {:.1f} +- {:.1f} % RMS (sd); floor at the target's slope ratio {:.1f} "
+        "+- {:.1f} %\n",
+        seeds, 100 * e_mean, 100 * e_sd, 100 * f_mean, 100 * f_sd);
+  }
+  const fs::path folder = context.out / material.name / fmt::format("compression-{}", tag(context));
+  write_curve(folder, fmt::format("Bulk compression of {} ({})", material.name, tag(context)), curves, target);
+  fmt::print("curve: {} and {}\n", (folder / "curve.csv").string(), (folder / "curve.svg").string());
+}
+
+int run_check(const materials::Material& material, const calibrate::Context& context, int seeds) {
+  const auto r = calibrate::check(material, context, seeds);
+  const auto& t = r.tolerances;
+  const auto verdict = [](bool ok) { return ok ? "pass" : "FAIL"; };
+  fmt::print("acceptance of {} ({}, k11 {:.5g} N/m, F12 {:.5g} N, ratio {:.4g}; {} packings, {} cups):\n",
+             material.name, tag(context), material.particle.k11, material.particle.f12, material.particle.ratio, seeds,
+             r.bulk.per_seed.size());
+  fmt::print("  knee          {:+6.1f} % +- {:.1f} (sd)  target {:.2f} mm (P12 of Table A1), within {:.0f} %: {}\n",
+             100 * r.knee.mean, 100 * r.knee.spread, material.p12.travel * 1e3, 100 * t.knee, verdict(r.knee_ok()));
+  fmt::print(
+      "  end force     {:+6.1f} % +- {:.1f} (sd)  target {:.0f} N at the target's end of stroke, within "
+      "{:.0f} %: {}\n",
+      100 * r.end_force.mean, 100 * r.end_force.spread, calibrate::target_features(material, std::nullopt).end_force,
+      100 * t.end_force, verdict(r.end_force_ok()));
+  fmt::print(
+      "  bulk density  {:+6.1f} % +- {:.1f} (sd)  {:.4f} g/cm3 against the estimate {:.2f}, within "
+      "{:.0f} %: {}\n",
+      100 * r.bulk_deviation, 100 * r.bulk.spread / material.bulk_density_estimate, r.bulk.mean / 1e3,
+      material.bulk_density_estimate / 1e3, 100 * t.bulk_density, verdict(r.bulk_density_ok()));
+  fmt::print(
+      "  beside them: RMS over the whole curve {:.1f} +- {:.1f} %, shape floor at the target's slope "
+      "ratio {:.1f} %; paper's P12,new {:.2f} mm\n",
+      100 * r.rms.mean, 100 * r.rms.spread, 100 * r.floor_at_target_ratio.mean, material.p12_new.travel * 1e3);
+  const fs::path folder = context.out / material.name / fmt::format("check-{}", tag(context));
+  write_curve(folder, fmt::format("Bulk compression of {} ({})", material.name, tag(context)), r.curves,
+              calibrate::target_curve(material));
+  fmt::print("{}: {}\n", r.accepted() ? "accepted" : "not accepted", (folder / "check.json").string());
+  return r.accepted() ? 0 : 1;
+}
+
+void run_fit(const materials::Material& material, const calibrate::Context& context,
+             const calibrate::FitOptions& fit_options) {
+  const auto r = calibrate::fit(material, context, fit_options);
+  const auto target = fit_options.measured ? *fit_options.measured : calibrate::target_curve(material);
+  const fs::path folder = r.material_file.parent_path();
+  write_curve(folder, fmt::format("Fitted bulk compression of {} ({})", material.name, tag(context)), {r.best_curve},
+              target);
+  fmt::print("fit of {} ({}): k11 = {:.5g} N/m, F12 = {:.5g} N, ratio {:.4g} ({}), e {} fixed\n", material.name,
+             tag(context), r.fitted.particle.k11, r.fitted.particle.f12, r.fitted.particle.ratio,
+             fit_options.free_ratio ? "fitted" : "fixed", r.fitted.particle.restitution);
+  fmt::print(
+      "  knee {:+.1f} %, end force {:+.1f} % (acceptance: within 5 % each); bulk-curve error {:.2f} % RMS; "
+      "after {} evaluations ({} run now): {}\n",
+      100 * r.deviation.knee, 100 * r.deviation.end_force, 100 * r.error, r.evaluations, r.simulations, r.stop_reason);
+  fmt::print(
+      "  nearest-bilinear knee {:.2f} mm / {:.0f} N; paper's P12,new {:.2f} mm / {:.0f} N; P12,start {:.2f} mm / "
+      "{:.0f} N\n",
+      r.knee.travel * 1e3, r.knee.force, material.p12_new.travel * 1e3, material.p12_new.force,
+      material.p12.travel * 1e3, material.p12.force);
+  print_shape(r.shape, r.shape_at_target_ratio, calibrate::target_slope_ratio(material, fit_options.measured), "  ");
+  fmt::print("  new material file: {} (copy it over {} to use it, then accept it with designer calibrate check)\n",
+             r.material_file.string(), material.file.string());
+  fmt::print("  curve: {}\n", (folder / "curve.svg").string());
+}
+
 }  // namespace
 
 Runner add_calibrate_command(CLI::App& app) {
@@ -171,9 +272,9 @@ Runner add_calibrate_command(CLI::App& app) {
   auto args = std::make_shared<CalibrateArgs>();
   auto* bulk = calibrate->add_subcommand("bulk-density", "DIN EN ISO 60 bulk density (100 cm3 cup), over seeds");
   auto* press = calibrate->add_subcommand("compression", "bulk compression test: 40 g in a 45 mm cup, die to 20 kN");
-  auto* fit = calibrate->add_subcommand("fit",
-                                        "fit k11 and F12 to the bulk curve's knee and end force with NLopt "
-                                        "(resumes)");
+  auto* fit = calibrate->add_subcommand(
+      "fit",
+      "fit k11 and F12 to the bulk curve's knee and end force (Broyden; NLopt BOBYQA with --free-ratio; resumes)");
   auto* check = calibrate->add_subcommand(
       "check",
       "accept or refuse the material's law: knee and end force within 5 %, bulk density within 1 % "
@@ -212,103 +313,10 @@ Runner add_calibrate_command(CLI::App& app) {
     if (!args->measured.empty()) fit_options.measured = calibrate::read_curve_csv(args->measured);
     core::install_interrupt_handler();
     try {
-      if (bulk->parsed()) {
-        const auto r = calibrate::bulk_density(material, context);
-        std::string seeds;
-        for (double rho : r.per_seed) seeds += fmt::format("{}{:.4f}", seeds.empty() ? "" : ", ", rho / 1e3);
-        fmt::print(
-            "bulk density of {} ({}): {:.4f} g/cm3 +- {:.4f} (sd over {} seeds: {}); estimate {:.2f} g/cm3 "
-            "({:+.1f} %)\n",
-            material.name, tag(context), r.mean / 1e3, r.spread / 1e3, r.per_seed.size(), seeds,
-            material.bulk_density_estimate / 1e3, 100 * (r.mean / material.bulk_density_estimate - 1));
-      } else if (press->parsed()) {
-        const auto target = calibrate::target_curve(material);
-        const double target_ratio = calibrate::target_slope_ratio(material, std::nullopt);
-        std::vector<calibrate::Curve> curves;
-        std::vector<double> errors, floors;
-        for (int seed = 1; seed <= args->seeds; ++seed) {
-          const auto r = calibrate::compression(material, context, seed);
-          const auto free = calibrate::best_bilinear(r.curve);
-          const auto held = calibrate::best_bilinear(r.curve, target_ratio);
-          curves.push_back(r.curve);
-          errors.push_back(calibrate::curve_error(r.curve, target));
-          const auto d = calibrate::feature_deviation(calibrate::curve_features(r.curve, target),
-                                                      calibrate::target_features(material, std::nullopt));
-          fmt::print(
-              "compression of {} ({}{}): {:.1f} g in the cup, bed {:.1f} mm, {:.0f} N at {:.2f} mm travel; knee "
-              "{:.2f} mm / {:.0f} N ({:+.1f} %), end force {:+.1f} %; error vs target {:.1f} % RMS\n",
-              material.name, tag(context), args->seeds > 1 ? fmt::format(", seed {}", seed) : "", r.charge_mass * 1e3,
-              r.bed_height * 1e3, r.curve.force.back(), r.curve.travel.back() * 1e3, free.knee.travel * 1e3,
-              free.knee.force, 100 * d.knee, 100 * d.end_force, 100 * errors.back());
-          floors.push_back(held.floor);
-          print_shape(free, held, target_ratio, args->seeds > 1 ? "  " : "");
-        }
-        if (args->seeds > 1) {
-          const auto [e_mean, e_sd] = calibrate::mean_and_spread(errors);
-          const auto [f_mean, f_sd] = calibrate::mean_and_spread(floors);
-          fmt::print(
-              "over {} seeds: error vs target {:.1f} +- {:.1f} % RMS (sd); floor at the target's slope ratio {:.1f} "
-              "+- {:.1f} %\n",
-              args->seeds, 100 * e_mean, 100 * e_sd, 100 * f_mean, 100 * f_sd);
-        }
-        const fs::path folder = context.out / material.name / fmt::format("compression-{}", tag(context));
-        write_curve(folder, fmt::format("Bulk compression of {} ({})", material.name, tag(context)), curves, target);
-        fmt::print("curve: {} and {}\n", (folder / "curve.csv").string(), (folder / "curve.svg").string());
-      } else if (check->parsed()) {
-        const auto r = calibrate::check(material, context, args->seeds);
-        const auto& t = r.tolerances;
-        const auto verdict = [](bool ok) { return ok ? "pass" : "FAIL"; };
-        fmt::print("acceptance of {} ({}, k11 {:.5g} N/m, F12 {:.5g} N, ratio {:.4g}; {} packings, {} cups):\n",
-                   material.name, tag(context), material.particle.k11, material.particle.f12, material.particle.ratio,
-                   args->seeds, r.bulk.per_seed.size());
-        fmt::print(
-            "  knee          {:+6.1f} % +- {:.1f} (sd)  target {:.2f} mm (P12 of Table A1), within {:.0f} %: {}\n",
-            100 * r.knee.mean, 100 * r.knee.spread, material.p12.travel * 1e3, 100 * t.knee, verdict(r.knee_ok()));
-        fmt::print(
-            "  end force     {:+6.1f} % +- {:.1f} (sd)  target {:.0f} N at the target's end of stroke, within "
-            "{:.0f} %: {}\n",
-            100 * r.end_force.mean, 100 * r.end_force.spread,
-            calibrate::target_features(material, std::nullopt).end_force, 100 * t.end_force, verdict(r.end_force_ok()));
-        fmt::print(
-            "  bulk density  {:+6.1f} % +- {:.1f} (sd)  {:.4f} g/cm3 against the estimate {:.2f}, within "
-            "{:.0f} %: {}\n",
-            100 * r.bulk_deviation, 100 * r.bulk.spread / material.bulk_density_estimate, r.bulk.mean / 1e3,
-            material.bulk_density_estimate / 1e3, 100 * t.bulk_density, verdict(r.bulk_density_ok()));
-        fmt::print(
-            "  beside them: RMS over the whole curve {:.1f} +- {:.1f} %, shape floor at the target's slope "
-            "ratio {:.1f} %; paper's P12,new {:.2f} mm\n",
-            100 * r.rms.mean, 100 * r.rms.spread, 100 * r.floor_at_target_ratio.mean, material.p12_new.travel * 1e3);
-        const fs::path folder = context.out / material.name / fmt::format("check-{}", tag(context));
-        write_curve(folder, fmt::format("Bulk compression of {} ({})", material.name, tag(context)), r.curves,
-                    calibrate::target_curve(material));
-        fmt::print("{}: {}\n", r.accepted() ? "accepted" : "not accepted", (folder / "check.json").string());
-        return r.accepted() ? 0 : 1;
-      } else {
-        const auto r = calibrate::fit(material, context, fit_options);
-        const auto target = fit_options.measured ? *fit_options.measured : calibrate::target_curve(material);
-        const fs::path folder = r.material_file.parent_path();
-        write_curve(folder, fmt::format("Fitted bulk compression of {} ({})", material.name, tag(context)),
-                    {r.best_curve}, target);
-        fmt::print("fit of {} ({}): k11 = {:.5g} N/m, F12 = {:.5g} N, ratio {:.4g} ({}), e {} fixed\n", material.name,
-                   tag(context), r.fitted.particle.k11, r.fitted.particle.f12, r.fitted.particle.ratio,
-                   args->free_ratio ? "fitted" : "fixed", r.fitted.particle.restitution);
-        fmt::print(
-            "  knee {:+.1f} %, end force {:+.1f} % (acceptance: within 5 % each); bulk-curve error {:.2f} % RMS; "
-            "after {} evaluations ({} run now): {}\n",
-            100 * r.deviation.knee, 100 * r.deviation.end_force, 100 * r.error, r.evaluations, r.simulations,
-            r.stop_reason);
-        fmt::print(
-            "  fitted knee {:.2f} mm / {:.0f} N; paper's P12,new {:.2f} mm / {:.0f} N; P12,start {:.2f} mm / "
-            "{:.0f} N\n",
-            r.knee.travel * 1e3, r.knee.force, material.p12_new.travel * 1e3, material.p12_new.force,
-            material.p12.travel * 1e3, material.p12.force);
-        print_shape(r.shape, r.shape_at_target_ratio, calibrate::target_slope_ratio(material, fit_options.measured),
-                    "  ");
-        fmt::print(
-            "  new material file: {} (copy it over {} to use it, then accept it with designer calibrate check)\n",
-            r.material_file.string(), material.file.string());
-        fmt::print("  curve: {}\n", (folder / "curve.svg").string());
-      }
+      if (bulk->parsed()) run_bulk_density(material, context);
+      if (press->parsed()) run_compression(material, context, args->seeds);
+      if (check->parsed()) return run_check(material, context, args->seeds);
+      if (fit->parsed()) run_fit(material, context, fit_options);
     } catch (const core::Interrupted&) {
       fmt::print(stderr, "\ndesigner: interrupted; finished runs are kept and re-used next time\n");
       return 130;

@@ -1,4 +1,4 @@
 designer_module(conveying
-  SOURCES Conveying.cpp Diagnostics.cpp
+  SOURCES Settings.cpp Request.cpp Section.cpp ConveyingCase.cpp Analysis.cpp Records.cpp Diagnostics.cpp Conveying.cpp
   PUBLIC_DEPS designer::core designer::params designer::materials designer::dem designer::metrics
   PRIVATE_DEPS designer::geometry designer::report nlohmann_json::nlohmann_json)

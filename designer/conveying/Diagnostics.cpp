@@ -11,6 +11,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "designer/conveying/Section.hpp"
 #include "designer/params/FeedZoneSpec.hpp"
 
 namespace designer::conveying {

@@ -12,7 +12,7 @@
 
 #include <nlohmann/json_fwd.hpp>
 
-#include "designer/conveying/Conveying.hpp"
+#include "designer/conveying/Request.hpp"
 
 namespace designer::conveying {
 

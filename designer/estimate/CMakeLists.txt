@@ -1,4 +1,3 @@
 designer_module(estimate
   SOURCES Estimate.cpp
-  PUBLIC_DEPS designer::core designer::params designer::materials
-  PRIVATE_DEPS designer::conveying)
+  PUBLIC_DEPS designer::core designer::params designer::materials)

@@ -6,7 +6,6 @@
 #include <cmath>
 #include <numbers>
 
-#include "designer/conveying/Conveying.hpp"
 #include "designer/core/Error.hpp"
 
 namespace designer::estimate {
@@ -68,7 +67,7 @@ Estimate estimate(const params::FeedZoneSpec& d, const materials::Material& mate
   const double theta = conveying_angle(bore, mean, helix, e.f_barrel, f_wall, depth, width);
   e.theta_deg = theta * 180 / kPi;
   e.eta = conveying_efficiency(theta, helix);
-  const double area = conveying::free_area(d);
+  const double area = params::free_area(d);
   e.volume_per_rev_m3 = area * lead * e.eta;
 
   if (d.barrel.d_z_max > bore) {

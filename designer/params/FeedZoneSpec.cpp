@@ -1,6 +1,8 @@
 #include "designer/params/FeedZoneSpec.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <numbers>
 
 namespace designer::params {
 
@@ -65,6 +67,15 @@ double screw_tip_diameter(const FeedZoneSpec& spec) {
 
 double hopper_opening_start(const FeedZoneSpec& spec) {
   return 0.5 * (spec.barrel.filling_length - spec.hopper.opening_length);
+}
+
+double free_area(const FeedZoneSpec& d) {
+  const double root = screw_root_diameter(d);
+  const double annulus = std::numbers::pi / 4 * (d.barrel.d * d.barrel.d - root * root);
+  const auto& g = d.barrel.grooves;
+  const bool grooves_at_outlet = g.count > 0 && groove_end(d.barrel) >= d.barrel.length - 1e-9;
+  return annulus * std::max(0.0, 1.0 - d.screw.flights * d.screw.flight_width / d.screw.pitch) +
+         (grooves_at_outlet ? g.count * g.width * g.depth : 0.0);
 }
 
 }  // namespace designer::params

@@ -95,5 +95,9 @@ struct FeedZoneSpec {
 [[nodiscard]] double screw_tip_diameter(const FeedZoneSpec& spec);
 /// m, z of the hopper opening's upstream edge (the opening is centred on the filling zone).
 [[nodiscard]] double hopper_opening_start(const FeedZoneSpec& spec);
+/// m², free cross-section of the nominal bore: the annulus between root and bore less the
+/// flights' axial share, plus the grooves' cross-section when they reach the barrel's end (the
+/// outlet). The conveying efficiency's denominator, with the loose bulk density and the lead.
+[[nodiscard]] double free_area(const FeedZoneSpec& spec);
 
 }  // namespace designer::params

@@ -1,7 +1,8 @@
 #pragma once
 // Fidelity presets: how much physics a simulation buys with wall time. The names are the
 // one place they are defined; what each means for a kind of simulation is set beside that
-// simulation (calibration: designer/calibrate/Settings.cpp) and recorded with every result.
+// simulation (calibration: designer/calibrate/Calibration.cpp; conveying:
+// designer/conveying/Settings.cpp) and recorded with every result.
 
 #include <optional>
 #include <string_view>

@@ -58,7 +58,7 @@ shipped_sum=$(sha256sum "$source_dir/materials/pe-hd-virgin.toml")
 "$designer" calibrate fit --material pe-hd-virgin --fidelity smoke --out "$out" > "$work/fit.txt" 2>&1
 status=$?
 fitted=$out/pe-hd-virgin/fit-sphere-smoke/pe-hd-virgin.toml
-[[ $status -eq 0 && -s "$fitted" ]] && grep -q "fitted knee .* P12,new 7.54 mm" "$work/fit.txt" &&
+[[ $status -eq 0 && -s "$fitted" ]] && grep -q "nearest-bilinear knee .* P12,new 7.54 mm" "$work/fit.txt" &&
   pass "fit writes a new material file and reports the knee" || { fail "fit (exit $status)"; cat "$work/fit.txt"; }
 "$designer" materials --library "$(dirname "$fitted")" --provenance > "$work/fitted.txt" 2>&1 &&
   grep -q 'contact.particle.k11_n_per_m *calibrated: `designer calibrate fit --material pe-hd-virgin' "$work/fitted.txt" &&
