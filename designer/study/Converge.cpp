@@ -28,7 +28,6 @@ std::string scale_label(double scale) {
   return fmt::format("{:g}", scale);
 }
 
-// The folder of one design's ladder: named by the hash of the design as the study file says it.
 // One folder per design and way of running it. The design alone names a ladder of spheres
 // at `fast`, 100 rpm, seed 1 and the preset's settings; anything else is added to the name.
 fs::path ladder_folder(const SweepSetup& s, double continue_from) {

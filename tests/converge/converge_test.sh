@@ -62,6 +62,10 @@ bad_ladder "a value above 1" 1e-3,2 "--ladder = 2: each value must be in (0, 1]"
 bad_ladder "out of order" 4e-3,1e-3 "--ladder = 0.001 after 0.004: the values must rise, none repeated"
 bad_ladder "repeated" 1e-3,1e-3 "--ladder = 0.001 after 0.001: the values must rise"
 bad_ladder "not a number" 1e-3,x "'x' is not a number"
+"$designer" "${designer_args[@]}" --ladder 1e-5,4e-5 --continue-from 2e-5 > "$work/bad.txt" 2>&1
+[[ $? -eq 2 ]] && grep -qF -- "--continue-from = 2e-05: must be one of the ladder's values (1e-05,4e-05)" "$work/bad.txt" &&
+  [[ ! -e "$work/bad" ]] && pass "a --continue-from off the ladder: exit 2, named, nothing written" ||
+  { fail "bad --continue-from"; cat "$work/bad.txt"; }
 "$designer" converge --dz-max 38,50 --fidelity smoke --out "$work/bad" > "$work/bad.txt" 2>&1
 [[ $? -eq 2 ]] && grep -q "barrel.d_z_max_mm has 2 values: converge runs one design" "$work/bad.txt" && [[ ! -e "$work/bad" ]] &&
   pass "two designs (--dz-max 38,50): exit 2, named" || { fail "two designs"; cat "$work/bad.txt"; }
