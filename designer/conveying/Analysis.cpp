@@ -41,7 +41,7 @@ Series read_series(const fs::path& path) {
   std::ifstream in(path);
   std::string line;
   while (std::getline(in, line)) {
-    if (line.empty() || !(std::isdigit(static_cast<unsigned char>(line[0])) || line[0] == '-')) continue;  // title
+    if (!detail::is_sample_line(line)) continue;  // title
     std::istringstream row(line);
     double t = 0, out = 0, out_n = 0, inside = 0, inside_n = 0, screw_n = 0, lost_n = 0;
     if (!(row >> t >> out >> out_n >> inside >> inside_n)) break;
@@ -294,6 +294,10 @@ Result analyse(const fs::path& folder, const Request& q) {
 }
 
 namespace detail {
+
+bool is_sample_line(const std::string& line) {
+  return !line.empty() && (std::isdigit(static_cast<unsigned char>(line[0])) || line[0] == '-');
+}
 
 bool should_stop(const fs::path& work_dir, const Request& r, std::string& why) {
   const Series s = read_series(work_dir / kSeries);

@@ -68,6 +68,9 @@ struct Result {
 // For the conveying module's own files, not for other modules.
 namespace detail {
 
+/// Whether a line of throughput.txt is a sample (it starts with a number), not a title.
+[[nodiscard]] bool is_sample_line(const std::string& line);
+
 /// The stop rule, checked while the engine runs: true, with `why` ("precise", "jammed" or
 /// "leaking"), when the interval is tight, nothing came out long after it should have, or
 /// the run leaks beyond rescue.

@@ -52,8 +52,7 @@ void rewind_to_checkpoint(const fs::path& work_dir, const fs::path& checkpoint) 
   std::string kept, line;
   long rows = 0;
   while (std::getline(in, line) && rows < samples) {
-    const bool data = !line.empty() && (std::isdigit(static_cast<unsigned char>(line[0])) || line[0] == '-');
-    if (data) ++rows;
+    if (detail::is_sample_line(line)) ++rows;
     kept += line + "\n";
   }
   if (rows < samples) {
